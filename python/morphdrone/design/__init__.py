@@ -15,9 +15,31 @@ from morphdrone.design.catalogs import (
     propulsion_catalog,
     servomotor_catalog,
 )
+from morphdrone.design.design import (
+    CONTROLLER_WEIGHTS,
+    JOINT_KINDS,
+    RANGES,
+    AeroModels,
+    Design,
+    JointSpec,
+    WingGeometry,
+    example_names,
+    load_example,
+)
 from morphdrone.design.errors import CatalogError, DesignError
+from morphdrone.design.mass import MassProperties
 
 __all__ = [
+    "CONTROLLER_WEIGHTS",
+    "JOINT_KINDS",
+    "RANGES",
+    "AeroModels",
+    "Design",
+    "JointSpec",
+    "MassProperties",
+    "WingGeometry",
+    "example_names",
+    "load_example",
     "CatalogError",
     "DesignError",
     "PropulsionUnitSpec",

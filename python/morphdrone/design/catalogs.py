@@ -203,7 +203,8 @@ def parse_propulsion_unit(entry: Any, where: str = "propulsion unit") -> Propuls
     _check_keys(entry, where, {"name", "power_coefficients", *_PROP_FIELDS}, {"url"})
     values = {k: _number(entry[k], f"{where}.{k}", s) for k, s in _PROP_FIELDS.items()}
     coeffs = _numbers(entry["power_coefficients"], f"{where}.power_coefficients", 3, "nonnegative")
-    return PropulsionUnitSpec(name=name, power_coefficients=coeffs, url=_url(entry, where), **values)
+    url = _url(entry, where)
+    return PropulsionUnitSpec(name=name, power_coefficients=coeffs, url=url, **values)
 
 
 def _read_yaml(path: Path | None, default: str) -> tuple[Any, str]:

@@ -1,0 +1,681 @@
+"""`Design`: the co-design parameters of one drone, and its multibody model.
+
+Conventions (docs/design.md has the figures):
+
+* Base frame B: nose, x forward, y left, z up.
+* Right wing root frame: at (x, -0.05, z), rotated by R = Rz(yaw) Ry(pitch) Rx(roll) (the URDF
+  "rpy" convention: roll about x, then pitch about the fixed y, then yaw about the fixed z). Its
+  origin is the quarter chord of the root section; the chord runs along x (leading edge at
+  +0.25 c), the wing along -y, z is the thickness axis.
+* Left wing: the mirror image through the base x-z plane. Its root frame is
+  Rz(-yaw) Ry(pitch) Rx(-roll) Rx(pi) at (x, +0.05, z): x forward, the wing along -y again, so
+  the wing's inertia, COM and collision points have the same coordinates in both link frames.
+* Joints: all at the root point, about the root frame's x (dihedral), y (twist) or z (sweep) axis.
+  Signs (right / left): dihedral -x / +x (positive lifts the tip), twist +y / -y (positive lowers
+  the leading edge), sweep -z / -z (positive moves the tip aft). Symmetric commands give mirror
+  images, and the published URDFs' joints have the same signs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import warnings
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from morphdrone.design import mass as massmod
+from morphdrone.design.catalogs import (
+    PropulsionUnitSpec,
+    ServomotorSpec,
+    propulsion_catalog,
+    servomotor_catalog,
+)
+from morphdrone.design.errors import CatalogError, DesignError
+from morphdrone.model.description import (
+    AeroBody,
+    AeroModelCoefficients,
+    Inertia,
+    Joint,
+    ModelDescription,
+    Placement,
+    Propulsion,
+    Wing,
+)
+
+WING_Y = 0.05  # lateral offset of the wing roots [m], fixed (METHOD section 6)
+JOINT_KINDS = ("dihedral", "twist", "sweep")
+MAX_JOINTS = 3
+CONTROLLER_WEIGHTS = (1.0, 5.0, 10.0, 20.0, 50.0, 75.0, 100.0)  # the paper's set for psi
+JOINT_POSITION_LIMIT = math.pi / 6  # +-30 deg
+JOINT_ACCELERATION_LIMIT = 8.0  # rad/s^2
+TORQUE_RATE_FACTOR = 2.0  # |tau_dot| <= 2 tau_max
+THRUST_RATE_FACTOR = 2.0  # |u_dot| <= 2 u_max
+# the leading-edge / trailing-edge collision points sit at the tip, 0.25 c ahead of and 0.75 c
+# behind the quarter-chord line (the published URDFs' collision_frame_2..5)
+LEADING_EDGE = 0.25
+TRAILING_EDGE = -0.75
+FUSELAGE_AERO_SPAN = massmod.FUSELAGE_WIDTH  # S = 0.075 = length 0.75 x width 0.10
+FUSELAGE_AERO_AREA = 0.075
+FUSELAGE_AERO_CHORD = massmod.FUSELAGE_LENGTH
+FUSELAGE_BETA_LIMITS = (-30.0, 30.0)
+WING_BETA_LIMITS = (-120.0, 120.0)
+ALPHA_LIMITS = (-12.0, 12.0)
+FRD = np.diag([1.0, -1.0, -1.0])  # FLU <-> FRD
+_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Range:
+    lo: float
+    hi: float
+    step: float
+    unit: str
+
+    def contains(self, x: float) -> bool:
+        return self.lo - _TOL <= x <= self.hi + _TOL
+
+    def on_grid(self, x: float) -> bool:
+        k = (x - self.lo) / self.step
+        return self.contains(x) and abs(k - round(k)) < 1e-6
+
+    def describe(self) -> str:
+        return f"[{self.lo:g}, {self.hi:g}]{' ' + self.unit if self.unit else ''}"
+
+
+# Paper Table I (aspect ratio: the paper searches 2..5; we also accept 1.0 and 1.5)
+RANGES: dict[str, Range] = {
+    "chord": Range(0.1, 0.4, 0.05, "m"),
+    "aspect_ratio": Range(1.0, 5.0, 0.5, ""),
+    "x": Range(-0.4, -0.1, 0.05, "m"),
+    "z": Range(-0.03, 0.03, 0.01, "m"),
+    "roll": Range(-10.0, 10.0, 2.0, "deg"),
+    "pitch": Range(-10.0, 10.0, 2.0, "deg"),
+    "yaw": Range(-10.0, 10.0, 2.0, "deg"),
+}
+PAPER_ASPECT_RATIO_MIN = 2.0
+
+
+def _number(value: Any, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise DesignError(f"{name} must be a number, got {type(value).__name__} {value!r}")
+    x = float(value)
+    if not math.isfinite(x):
+        raise DesignError(f"{name} must be finite, got {value!r}")
+    return x
+
+
+def _optional_path(value: Any, name: str) -> str | None:
+    if value is None:
+        return None
+    if isinstance(value, Path):
+        return str(value)
+    if not isinstance(value, str) or not value:
+        raise DesignError(f"{name} must be a file path (string) or null, got {value!r}")
+    return value
+
+
+def _mapping(value: Any, name: str, required: set[str], optional: set[str]) -> dict:
+    if not isinstance(value, dict):
+        raise DesignError(f"{name} must be a mapping, got {type(value).__name__} {value!r}")
+    keys = set(value)
+    unknown = sorted(map(str, keys - required - optional))
+    if unknown:
+        prefix = f"{name}." if name != "design" else ""
+        allowed = ", ".join(sorted(required | optional))
+        raise DesignError(
+            f"unknown key(s) {', '.join(prefix + k for k in unknown)} in {name} "
+            f"(allowed: {allowed})"
+        )
+    missing = sorted(required - keys)
+    if missing:
+        prefix = f"{name}." if name != "design" else ""
+        raise DesignError(f"missing key(s) {', '.join(prefix + k for k in missing)}")
+    return value
+
+
+def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """Rz(yaw) Ry(pitch) Rx(roll), angles in radians (URDF rpy)."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rotation by `angle` about the unit vector `axis` (Rodrigues)."""
+    a = np.asarray(axis, dtype=float)
+    K = np.array([[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * K + (1.0 - math.cos(angle)) * K @ K
+
+
+# joint axes in the root frames (see the module docstring)
+JOINT_AXES: dict[str, dict[str, tuple[float, float, float]]] = {
+    "right": {"dihedral": (-1.0, 0.0, 0.0), "twist": (0.0, 1.0, 0.0), "sweep": (0.0, 0.0, -1.0)},
+    "left": {"dihedral": (1.0, 0.0, 0.0), "twist": (0.0, -1.0, 0.0), "sweep": (0.0, 0.0, -1.0)},
+}
+SIDES = ("right", "left")
+
+
+@dataclass(frozen=True)
+class WingGeometry:
+    """Wing size and attachment. Angles in degrees: the static orientation of the RIGHT wing."""
+
+    chord: float  # m
+    aspect_ratio: float  # span of ONE wing / chord
+    x: float  # m, wing root in the base frame (negative: behind the nose)
+    z: float = 0.0  # m, base z up
+    roll: float = 0.0
+    pitch: float = 0.0
+    yaw: float = 0.0
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            name = f"wing.{f.name}"
+            value = _number(getattr(self, f.name), name)
+            r = RANGES[f.name]
+            if not r.contains(value):
+                raise DesignError(f"{name} = {value:g} is out of range {r.describe()}")
+            object.__setattr__(self, f.name, value)
+
+    @property
+    def span(self) -> float:
+        """Span of one wing [m]."""
+        return self.aspect_ratio * self.chord
+
+    def root_placement(self, side: str) -> Placement:
+        """Root frame of a wing in the base frame at zero joint positions."""
+        r, p, y = (math.radians(a) for a in (self.roll, self.pitch, self.yaw))
+        if side == "right":
+            return Placement(rpy_matrix(r, p, y), np.array([self.x, -WING_Y, self.z]))
+        # mirror through the x-z plane, then turn about x so that the wing runs along -y
+        return Placement(rpy_matrix(-r, p, -y) @ FRD, np.array([self.x, WING_Y, self.z]))
+
+
+@dataclass(frozen=True)
+class JointSpec:
+    kind: str  # dihedral | twist | sweep
+    servomotor: str  # catalog name
+
+
+@dataclass(frozen=True)
+class AeroModels:
+    """Fitted aerodynamic model files; None = the shipped model. Both wings share `wing`."""
+
+    fuselage: str | None = None
+    wing: str | None = None
+
+
+@dataclass(frozen=True)
+class Design:
+    """One drone of the morphing-wing family (METHOD.md sections 2 and 6)."""
+
+    wing: WingGeometry
+    joints: tuple[JointSpec, ...]  # the same chain on both wings, from the fuselage outwards
+    propulsion_unit: str  # catalog name
+    controller_weight: float = 20.0  # psi, any finite positive value (paper: CONTROLLER_WEIGHTS)
+    name: str = "design"
+    aero_models: AeroModels = field(default_factory=AeroModels)
+    catalog: str | None = None  # user catalog file, extends the shipped catalogs
+    # directory that relative paths (catalog, aero models) are relative to; not part of the design
+    source_dir: Path | None = field(default=None, compare=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise DesignError(f"name must be a non-empty string, got {self.name!r}")
+        if not isinstance(self.wing, WingGeometry):
+            raise DesignError(f"wing must be a WingGeometry, got {type(self.wing).__name__}")
+        joints = self.joints
+        if not isinstance(joints, (list, tuple)):
+            raise DesignError(f"joints must be a list, got {type(joints).__name__}")
+        if len(joints) > MAX_JOINTS:
+            raise DesignError(f"joints has {len(joints)} entries; at most {MAX_JOINTS} per wing")
+        object.__setattr__(self, "joints", tuple(joints))
+        w = _number(self.controller_weight, "controller_weight")
+        if w <= 0.0:
+            raise DesignError(
+                f"controller_weight must be positive, got {w:g} (paper set: "
+                f"{', '.join(f'{c:g}' for c in CONTROLLER_WEIGHTS)})"
+            )
+        object.__setattr__(self, "controller_weight", w)
+        object.__setattr__(self, "catalog", _optional_path(self.catalog, "catalog"))
+        if not isinstance(self.aero_models, AeroModels):
+            raise DesignError("aero_models must be an AeroModels")
+        for f in dataclasses.fields(AeroModels):
+            _optional_path(getattr(self.aero_models, f.name), f"aero_models.{f.name}")
+        if self.source_dir is not None:
+            object.__setattr__(self, "source_dir", Path(self.source_dir))
+        servos = self.servomotor_catalog()
+        for i, j in enumerate(self.joints):
+            if not isinstance(j, JointSpec):
+                raise DesignError(f"joints[{i}] must be a JointSpec, got {type(j).__name__}")
+            if j.kind not in JOINT_KINDS:
+                raise DesignError(
+                    f"joints[{i}].kind = {j.kind!r} is not one of {', '.join(JOINT_KINDS)}"
+                )
+            if j.servomotor not in servos:
+                raise DesignError(
+                    f"joints[{i}].servomotor = {j.servomotor!r} is not in the catalog "
+                    f"(known: {', '.join(servos)})"
+                )
+        units = self.propulsion_catalog()
+        if self.propulsion_unit not in units:
+            raise DesignError(
+                f"propulsion_unit = {self.propulsion_unit!r} is not in the catalog "
+                f"(known: {', '.join(units)})"
+            )
+
+    # ---- catalogs and files ----------------------------------------------------------------
+
+    def resolve(self, path: str | None) -> Path | None:
+        if path is None:
+            return None
+        p = Path(path).expanduser()
+        if not p.is_absolute() and self.source_dir is not None:
+            p = self.source_dir / p
+        return p
+
+    def _user_catalog(self) -> Path | None:
+        return self.resolve(self.catalog)
+
+    def servomotor_catalog(self) -> dict[str, ServomotorSpec]:
+        try:
+            return servomotor_catalog(self._user_catalog())
+        except CatalogError as exc:
+            raise CatalogError(f"catalog: {exc}") from exc
+
+    def propulsion_catalog(self) -> dict[str, PropulsionUnitSpec]:
+        try:
+            return propulsion_catalog(self._user_catalog())
+        except CatalogError as exc:
+            raise CatalogError(f"catalog: {exc}") from exc
+
+    def servomotors(self) -> list[ServomotorSpec]:
+        """The servomotor of each joint of one wing, in chain order."""
+        cat = self.servomotor_catalog()
+        return [cat[j.servomotor] for j in self.joints]
+
+    def propulsion(self) -> PropulsionUnitSpec:
+        return self.propulsion_catalog()[self.propulsion_unit]
+
+    # ---- dict / YAML ------------------------------------------------------------------------
+
+    @classmethod
+    def from_dict(cls, data: Any, source_dir: str | Path | None = None) -> Design:
+        top = _mapping(
+            data,
+            "design",
+            {"wing", "propulsion_unit"},
+            {"name", "joints", "controller_weight", "aero_models", "catalog"},
+        )
+        wing_fields = {f.name for f in dataclasses.fields(WingGeometry)}
+        wd = _mapping(top["wing"], "wing", {"chord", "aspect_ratio", "x"}, wing_fields)
+        wing = WingGeometry(**wd)
+        raw_joints = top.get("joints") or []
+        if not isinstance(raw_joints, list):
+            raise DesignError(f"joints must be a list, got {type(raw_joints).__name__}")
+        if len(raw_joints) > MAX_JOINTS:
+            raise DesignError(
+                f"joints has {len(raw_joints)} entries; at most {MAX_JOINTS} per wing"
+            )
+        joints = []
+        for i, j in enumerate(raw_joints):
+            jd = _mapping(j, f"joints[{i}]", {"kind", "servomotor"}, set())
+            for key in ("kind", "servomotor"):
+                if not isinstance(jd[key], str):
+                    raise DesignError(f"joints[{i}].{key} must be a string, got {jd[key]!r}")
+            joints.append(JointSpec(jd["kind"], jd["servomotor"]))
+        am = top.get("aero_models") or {}
+        am = _mapping(am, "aero_models", set(), {"fuselage", "wing"})
+        aero = AeroModels(
+            _optional_path(am.get("fuselage"), "aero_models.fuselage"),
+            _optional_path(am.get("wing"), "aero_models.wing"),
+        )
+        pu = top["propulsion_unit"]
+        if not isinstance(pu, str):
+            raise DesignError(f"propulsion_unit must be a string (catalog name), got {pu!r}")
+        return cls(
+            wing=wing,
+            joints=tuple(joints),
+            propulsion_unit=pu,
+            controller_weight=top.get("controller_weight", 20.0),
+            name=top.get("name", "design"),
+            aero_models=aero,
+            catalog=_optional_path(top.get("catalog"), "catalog"),
+            source_dir=Path(source_dir) if source_dir is not None else None,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "wing": {f.name: getattr(self.wing, f.name) for f in dataclasses.fields(WingGeometry)},
+            "joints": [{"kind": j.kind, "servomotor": j.servomotor} for j in self.joints],
+            "propulsion_unit": self.propulsion_unit,
+            "controller_weight": self.controller_weight,
+            "aero_models": {"fuselage": self.aero_models.fuselage, "wing": self.aero_models.wing},
+            "catalog": self.catalog,
+        }
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> Design:
+        path = Path(path)
+        try:
+            data = yaml.safe_load(path.read_text())
+        except OSError as exc:
+            raise DesignError(f"design file {path}: cannot read ({exc.strerror})") from exc
+        except yaml.YAMLError as exc:
+            raise DesignError(f"design file {path}: not valid YAML ({exc})") from exc
+        return cls.from_dict(data, source_dir=path.resolve().parent)
+
+    def to_yaml(self, path: str | Path | None = None) -> str:
+        text = yaml.safe_dump(self.to_dict(), sort_keys=False, allow_unicode=True)
+        if path is not None:
+            Path(path).write_text(text)
+        return text
+
+    @classmethod
+    def from_urdf(cls, urdf_path: str | Path, toml_path: str | Path | None = None) -> Design:
+        """A design from a URDF of the published family (see morphdrone.design.urdf)."""
+        from morphdrone.design.urdf import design_from_urdf
+
+        return design_from_urdf(urdf_path, toml_path)
+
+    def design_id(self) -> str:
+        """Stable hash of the design (everything but its name and source directory)."""
+        d = self.to_dict()
+        del d["name"]
+
+        def canon(v: Any) -> Any:
+            if isinstance(v, float):
+                return repr(v + 0.0)  # -0.0 -> 0.0
+            if isinstance(v, dict):
+                return {k: canon(x) for k, x in v.items()}
+            if isinstance(v, list):
+                return [canon(x) for x in v]
+            return v
+
+        blob = json.dumps(canon(d), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+    # ---- the co-design grid -----------------------------------------------------------------
+
+    def off_grid(self) -> list[str]:
+        """Messages for every parameter that is not on the paper's co-design grid."""
+        problems = []
+        for key, r in RANGES.items():
+            v = getattr(self.wing, key)
+            if not r.on_grid(v):
+                problems.append(
+                    f"wing.{key} = {v:g} is not on the grid {r.describe()} step {r.step:g}"
+                )
+        if self.wing.aspect_ratio < PAPER_ASPECT_RATIO_MIN - _TOL:
+            problems.append(
+                f"wing.aspect_ratio = {self.wing.aspect_ratio:g} is below the paper's "
+                f"minimum {PAPER_ASPECT_RATIO_MIN:g}"
+            )
+        if not any(abs(self.controller_weight - c) < _TOL for c in CONTROLLER_WEIGHTS):
+            problems.append(
+                f"controller_weight = {self.controller_weight:g} is not one of "
+                f"{', '.join(f'{c:g}' for c in CONTROLLER_WEIGHTS)}"
+            )
+        return problems
+
+    def check_on_grid(self, paper_aspect_ratio: bool = False) -> None:
+        """Raise DesignError unless the design is on the co-design grid (paper Table I steps;
+        aspect ratio from 1.0 unless `paper_aspect_ratio`)."""
+        problems = [
+            p for p in self.off_grid() if paper_aspect_ratio or "paper's minimum" not in p
+        ]
+        if problems:
+            raise DesignError("; ".join(problems))
+
+    # ---- models -----------------------------------------------------------------------------
+
+    def mass_properties(self) -> massmod.MassProperties:
+        """Total mass, COM and inertia about the COM in the base frame (zero joint positions),
+        with each body's figures (in the base frame) in `bodies`."""
+        return mass_properties(self)
+
+    def to_description(self, aero: str = "auto") -> ModelDescription:
+        """The numeric multibody model. `aero`: "auto" (the design's or the shipped aero models,
+        zeros with a warning if none can be loaded), "require" (raise instead) or "zeros"."""
+        return build_description(self, aero)
+
+    def to_urdf(self, path: str | Path | None = None) -> str:
+        from morphdrone.design.urdf import design_to_urdf
+
+        return design_to_urdf(self, path)
+
+
+# ---- bodies -----------------------------------------------------------------------------------
+
+
+def joint_name(index: int, kind: str, side: str) -> str:
+    return f"joint_{index}_{kind}_{side}_wing"
+
+
+def link_name(side: str, index: int, n_joints: int) -> str:
+    """Link after `index` joints of a wing chain; the last one is '<side>_wing'."""
+    return f"{side}_wing" if index == n_joints else f"{side}_wing_link_{index}"
+
+
+def wing_collision_points(design: Design) -> np.ndarray:
+    """Leading and trailing edge of the wing tip, in the wing's link frame (both sides)."""
+    c, b = design.wing.chord, design.wing.span
+    return np.array([[LEADING_EDGE * c, -b, 0.0], [TRAILING_EDGE * c, -b, 0.0]])
+
+
+def base_collision_points() -> np.ndarray:
+    return np.array([[0.0, 0.0, 0.0], [-massmod.FUSELAGE_LENGTH, 0.0, 0.0]])
+
+
+def link_bodies(design: Design) -> list[Inertia]:
+    """What is fixed to link k of a wing chain (k = 0 is the base side of joint 0), in the link
+    frame: the servo of joint k sits on the parent link of joint k, the wing on the last link.
+    The same for both wings (the left link frames are the mirror ones, wing section symmetric)."""
+    servos = design.servomotors()
+    n = len(servos)
+    wing = massmod.wing_inertia(design.wing.chord, design.wing.span)
+    bodies = [massmod.servo_inertia(s) for s in servos] + [wing]
+    return bodies[: n + 1]
+
+
+def mass_properties(design: Design) -> massmod.MassProperties:
+    bodies: dict[str, Inertia] = {
+        "fuselage": massmod.fuselage_inertia(),
+        "propulsion_unit": massmod.propulsion_inertia(design.propulsion()),
+    }
+    for side in SIDES:
+        root = design.wing.root_placement(side)
+        per_link = link_bodies(design)
+        for k, body in enumerate(per_link[:-1]):
+            bodies[f"{side}_servo_{k}"] = massmod.transform(body, root)
+        bodies[f"{side}_wing"] = massmod.transform(per_link[-1], root)
+    total = massmod.combine(bodies.values())
+    return massmod.MassProperties(total.mass, total.com, total.inertia, bodies)
+
+
+AERO_MODES = ("auto", "require", "zeros")
+
+
+def _zeros_model(reason: str) -> AeroModelCoefficients:
+    return AeroModelCoefficients(np.zeros((6, _n_basis())), name=f"zeros ({reason})")
+
+
+def _aero_model_for(
+    body: str, aspect_ratio: float | None, path: Path | None, mode: str = "auto"
+) -> AeroModelCoefficients:
+    """The fitted aero model of a body ('fuselage' or 'wing'): from `path` if given, else the
+    shipped one for the aspect ratio (morphdrone.aero.models). An explicit path must load. Without
+    one, mode "auto" falls back to zeros with a warning when no shipped model can be loaded,
+    "require" raises, "zeros" does not try (mass and kinematics only)."""
+    if mode not in AERO_MODES:
+        raise DesignError(f"aero mode {mode!r} is not one of {', '.join(AERO_MODES)}")
+    if path is not None and not path.is_file():
+        raise DesignError(f"aero_models.{body}: cannot read aero model file {path}")
+    if path is None and mode == "zeros":
+        return _zeros_model(f"{body}: aero models not requested")
+    try:
+        from morphdrone.aero import models as aero_models  # the aero work package's loader
+    except ImportError as exc:
+        if path is not None or mode == "require":
+            raise DesignError(
+                f"aero_models.{body}: morphdrone.aero.models (the model loader) is not available"
+            ) from exc
+        warnings.warn(f"no aero model loader: {body} aerodynamics set to zero", stacklevel=3)
+        return _zeros_model(f"{body}: no aero model loader")
+    if path is not None:
+        try:
+            return aero_models.as_description(aero_models.load_model(path))
+        except (OSError, ValueError) as exc:
+            raise DesignError(f"aero_models.{body}: cannot load {path}: {exc}") from exc
+    try:
+        return aero_models.as_description(aero_models.load_shipped(body, aspect_ratio))
+    except (OSError, ValueError) as exc:
+        if mode == "require":
+            raise DesignError(f"aero_models.{body}: no shipped model: {exc}") from exc
+        warnings.warn(f"{exc}; {body} aerodynamics set to zero", stacklevel=3)
+        return _zeros_model(f"{body}: {exc}")
+
+
+def _n_basis() -> int:
+    from morphdrone.aero.basis import N_BASIS
+
+    return N_BASIS
+
+
+def aero_bodies(design: Design, aero: str = "auto") -> list[AeroBody]:
+    c, b = design.wing.chord, design.wing.span
+    n = len(design.joints)
+    files = design.aero_models
+    fuselage_model = _aero_model_for("fuselage", None, design.resolve(files.fuselage), aero)
+    wing_model = _aero_model_for("wing", design.wing.aspect_ratio, design.resolve(files.wing), aero)
+    out = [
+        AeroBody(
+            name="fuselage",
+            link="base",
+            frame=Placement(FRD.copy(), np.array(massmod.FUSELAGE_COM)),
+            area=FUSELAGE_AERO_AREA,
+            chord=FUSELAGE_AERO_CHORD,
+            span=FUSELAGE_AERO_SPAN,
+            model=fuselage_model,
+            alpha_limits=ALPHA_LIMITS,
+            beta_limits=FUSELAGE_BETA_LIMITS,
+        )
+    ]
+    centroid = massmod.wing_centroid(c, b)
+    for side in SIDES:
+        # FRD axes of the wing: the right link frame is FLU-like, the left one already FRD-like
+        local = Placement(FRD.copy() if side == "right" else np.eye(3), centroid.copy())
+        if n == 0:
+            local = _compose(design.wing.root_placement(side), local)
+        out.append(
+            AeroBody(
+                name=f"{side}_wing",
+                link=f"{side}_wing" if n else "base",
+                frame=local,
+                area=c * b,
+                chord=c,
+                span=b,
+                model=wing_model,
+                alpha_limits=ALPHA_LIMITS,
+                beta_limits=WING_BETA_LIMITS,
+            )
+        )
+    return out
+
+
+def _compose(a: Placement, b: Placement) -> Placement:
+    """Frame b given in frame a, expressed in a's parent."""
+    return Placement(a.rotation @ b.rotation, a.rotation @ b.translation + a.translation)
+
+
+def build_description(design: Design, aero: str = "auto") -> ModelDescription:
+    servos = design.servomotors()
+    n = len(servos)
+    per_link = link_bodies(design)
+    base_parts = [
+        massmod.fuselage_inertia(),
+        massmod.propulsion_inertia(design.propulsion()),
+    ]
+    wings = []
+    for side in SIDES:
+        root = design.wing.root_placement(side)
+        base_parts.append(massmod.transform(per_link[0], root))
+        joints = []
+        for k, (spec, servo) in enumerate(zip(design.joints, servos, strict=True)):
+            model = servo.to_model()
+            joints.append(
+                Joint(
+                    name=joint_name(k, spec.kind, side),
+                    kind=spec.kind,
+                    axis=np.array(JOINT_AXES[side][spec.kind]),
+                    placement=root if k == 0 else Placement(),
+                    child_inertia=per_link[k + 1],
+                    servomotor=model,
+                    position_limits=(-JOINT_POSITION_LIMIT, JOINT_POSITION_LIMIT),
+                    acceleration_limit=JOINT_ACCELERATION_LIMIT,
+                    torque_rate_limit=TORQUE_RATE_FACTOR * model.torque_limit,
+                )
+            )
+        points = wing_collision_points(design)
+        if n == 0:
+            points = points @ root.rotation.T + root.translation
+        wings.append(Wing(side=side, joints=joints, collision_points=points))
+    unit = design.propulsion()
+    return ModelDescription(
+        name=design.name,
+        base_inertia=massmod.combine(base_parts),
+        wings=wings,
+        aero_bodies=aero_bodies(design, aero),
+        propulsion=Propulsion(
+            frame=Placement(),
+            thrust_limit=unit.thrust_limit,
+            thrust_rate_limit=THRUST_RATE_FACTOR * unit.thrust_limit,
+            power_coefficients=tuple(unit.power_coefficients),
+            torque_thrust_ratio=unit.torque_thrust_ratio,
+            mass=unit.mass,
+        ),
+        base_collision_points=base_collision_points(),
+        controller_weight=design.controller_weight,
+    )
+
+
+def forward_kinematics(design: Design, side: str, q: list[float] | np.ndarray) -> Placement:
+    """Pose of a wing's last link in the base frame for the joint positions q of that wing."""
+    root = design.wing.root_placement(side)
+    R = root.rotation.copy()
+    for spec, angle in zip(design.joints, q, strict=True):
+        R = R @ axis_rotation(np.array(JOINT_AXES[side][spec.kind]), float(angle))
+    return Placement(R, root.translation.copy())
+
+
+# ---- example designs shipped with the package -------------------------------------------------
+
+_EXAMPLES = ("data", "examples")
+
+
+def example_names() -> list[str]:
+    root = resources.files("morphdrone.design").joinpath(*_EXAMPLES)
+    return sorted(e.name[: -len(".yaml")] for e in root.iterdir() if e.name.endswith(".yaml"))
+
+
+def load_example(name: str) -> Design:
+    """One of the example designs (see `example_names()`)."""
+    if name not in example_names():
+        raise DesignError(f"example {name!r} unknown (known: {', '.join(example_names())})")
+    entry = resources.files("morphdrone.design").joinpath(*_EXAMPLES, f"{name}.yaml")
+    return Design.from_dict(yaml.safe_load(entry.read_text()))
