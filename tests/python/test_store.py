@@ -103,7 +103,9 @@ def test_concurrent_writers(tmp_path):
     assert [p.exitcode for p in procs] == [0, 0, 0, 0]
     s = ResultStore(path)
     assert s.count() == 160
-    assert {r["energy"] for r in s.results()} == {w * 1000.0 + i for w in range(4) for i in range(40)}
+    assert {r["energy"] for r in s.results()} == {
+        w * 1000.0 + i for w in range(4) for i in range(40)
+    }
     assert s.conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
 
 
@@ -123,7 +125,9 @@ def test_killed_writer_loses_at_most_the_uncommitted_row(tmp_path):
     path = tmp_path / "r.sqlite"
     env = {**os.environ, "PYTHONPATH": str(PYTHON_DIR)}
     p = subprocess.Popen(
-        [sys.executable, "-c", _KILLED_WRITER, str(path)], stdout=subprocess.PIPE, text=True,
+        [sys.executable, "-c", _KILLED_WRITER, str(path)],
+        stdout=subprocess.PIPE,
+        text=True,
         env=env,
     )
     reported = -1
