@@ -127,7 +127,8 @@ def test_negative_value(tmp_path: Path) -> None:
 
 def test_nan_value(tmp_path: Path) -> None:
     path = tmp_path / "c.yaml"
-    path.write_text(yaml.safe_dump({"servomotors": [GOOD_SERVO]}).replace("mass: 0.05", "mass: .nan"))
+    text = yaml.safe_dump({"servomotors": [GOOD_SERVO]})
+    path.write_text(text.replace("mass: 0.05", "mass: .nan"))
     with pytest.raises(CatalogError, match=r"mass must be finite"):
         load_servomotors(path)
 
