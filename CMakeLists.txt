@@ -1,0 +1,82 @@
+cmake_minimum_required(VERSION 3.18)
+project(morphdrone VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(MORPHDRONE_BUILD_PYTHON "Build the Python extension module" ON)
+option(MORPHDRONE_BUILD_TESTS "Build the C++ unit tests (GoogleTest) and examples" OFF)
+option(MORPHDRONE_BUILD_BENCHMARKS "Build the C++ benchmarks (Google Benchmark)" OFF)
+# -O1 compiles the large generated derivative files about 4 times faster than -O2; see README.
+set(MORPHDRONE_GENERATED_OPT "-O1" CACHE STRING "Optimisation flag for the CasADi-generated C code")
+
+find_package(Python 3.9 REQUIRED COMPONENTS Interpreter)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(LAPACK REQUIRED)
+
+# ---------------------------------------------------------------- generated model (build step)
+set(MORPHDRONE_VARIANTS 0 1 2 3)
+set(MORPHDRONE_MODEL_FUNCTIONS
+    model_NN_rnea model_NN_mass_matrix model_NN_bias model_NN_kinematics
+    model_NN_frame_jacobians model_NN_aero model_NN_propulsion model_NN_power
+    knot_NN knot_NN_jac knot_NN_hess)
+set(GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set(GEN_SOURCES "")
+foreach(n ${MORPHDRONE_VARIANTS})
+  foreach(f ${MORPHDRONE_MODEL_FUNCTIONS})
+    string(REPLACE "NN" "n${n}" name ${f})
+    list(APPEND GEN_SOURCES ${GEN_DIR}/md_${name}.c)
+  endforeach()
+endforeach()
+file(GLOB GENERATOR_DEPS CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/model/*.py
+     ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/aero/basis.py)
+add_custom_command(
+  OUTPUT ${GEN_SOURCES}
+  COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/python
+          ${Python_EXECUTABLE} -m morphdrone.model.generate --out ${GEN_DIR}
+  DEPENDS ${GENERATOR_DEPS}
+  COMMENT "Generating the model's C code with CasADi"
+  VERBATIM)
+add_library(morphdrone_generated STATIC ${GEN_SOURCES})
+set_source_files_properties(${GEN_SOURCES} PROPERTIES COMPILE_OPTIONS "${MORPHDRONE_GENERATED_OPT};-w")
+target_include_directories(morphdrone_generated PUBLIC $<BUILD_INTERFACE:${GEN_DIR}>)
+
+# ---------------------------------------------------------------- C++ core
+add_library(morphdrone_core STATIC
+  cpp/src/generated.cpp
+  cpp/src/model.cpp
+  cpp/src/problem.cpp
+  cpp/src/solve.cpp)
+add_library(morphdrone::core ALIAS morphdrone_core)
+target_include_directories(morphdrone_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(morphdrone_core PUBLIC Eigen3::Eigen PRIVATE morphdrone_generated
+                      PkgConfig::IPOPT ${LAPACK_LIBRARIES})
+target_compile_options(morphdrone_core PRIVATE -Wall -Wextra)
+
+# ---------------------------------------------------------------- Python extension
+if(MORPHDRONE_BUILD_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(_core cpp/src/bindings.cpp)
+  target_link_libraries(_core PRIVATE morphdrone_core)
+  if(SKBUILD)
+    install(TARGETS _core LIBRARY DESTINATION morphdrone)
+  endif()
+endif()
+
+# ---------------------------------------------------------------- tests, examples, benchmarks
+if(MORPHDRONE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()
+if(MORPHDRONE_BUILD_BENCHMARKS)
+  add_subdirectory(bench/cpp)
+endif()

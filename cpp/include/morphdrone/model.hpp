@@ -1,0 +1,65 @@
+// The drone's multibody model: a Model (joint count and runtime parameter vector, see
+// python/morphdrone/model/parameters.py) and a Data (work buffers), with the algorithms as free
+// functions over them, as in Pinocchio. Conventions follow Pinocchio's free flyer:
+// qpos = [p, quaternion (w x y z), s], qvel = [v, omega (base coordinates), s_dot].
+#pragma once
+
+#include <Eigen/Dense>
+#include <array>
+#include <memory>
+
+#include "morphdrone/generated.hpp"
+
+namespace morphdrone {
+
+struct Model {
+  int joints_per_wing = 0;
+  Eigen::VectorXd parameters;
+
+  Model() = default;
+  // Throws std::invalid_argument when the parameter vector does not fit the variant.
+  Model(int joints_per_wing, Eigen::VectorXd parameters);
+  int n_joints() const { return 2 * joints_per_wing; }
+  int nq() const { return 7 + n_joints(); }
+  int nv() const { return 6 + n_joints(); }
+  static int parameter_count(int joints_per_wing);
+};
+
+class Data {
+ public:
+  explicit Data(const Model& model);
+  Evaluator rnea, mass_matrix, bias, kinematics, frame_jacobians, aero, propulsion, power;
+};
+
+struct Kinematics {
+  // World positions and rotations of the frames: fuselage, right wing and left wing aerodynamic
+  // frames, then the propeller frame.
+  std::array<Eigen::Vector3d, 4> frame_positions;
+  std::array<Eigen::Matrix3d, 4> frame_rotations;
+  // World positions of the collision points: nose, tail, right tip LE/TE, left tip LE/TE.
+  Eigen::Matrix<double, 3, 6> collision_points;
+};
+
+struct AeroState {
+  Eigen::VectorXd generalized_force;   // sum_i J_i^T w_i, size nv
+  Eigen::Matrix<double, 2, 3> angles;  // (alpha, beta) [rad] of fuselage, right, left wing
+};
+
+Eigen::VectorXd rnea(const Model& model, Data& data, const Eigen::VectorXd& qpos,
+                     const Eigen::VectorXd& qvel, const Eigen::VectorXd& qacc);
+Eigen::MatrixXd mass_matrix(const Model& model, Data& data, const Eigen::VectorXd& qpos);
+// Coriolis, centrifugal, gravity and viscous joint friction.
+Eigen::VectorXd bias(const Model& model, Data& data, const Eigen::VectorXd& qpos,
+                     const Eigen::VectorXd& qvel);
+Kinematics kinematics(const Model& model, Data& data, const Eigen::VectorXd& qpos);
+// Rows 6k..6k+5: world linear velocity of frame k's origin and world angular velocity, per qvel.
+Eigen::MatrixXd frame_jacobians(const Model& model, Data& data, const Eigen::VectorXd& qpos);
+AeroState aero(const Model& model, Data& data, const Eigen::VectorXd& qpos,
+               const Eigen::VectorXd& qvel);
+// Propeller wrench on the base (force, moment about the base origin) in base coordinates.
+Eigen::Matrix<double, 6, 1> propulsion_wrench(const Model& model, Data& data, double thrust);
+// Electrical power [W]: propeller, then each joint's servomotor.
+Eigen::VectorXd power(const Model& model, Data& data, const Eigen::VectorXd& qvel,
+                      const Eigen::VectorXd& tau, double thrust);
+
+}  // namespace morphdrone

@@ -1,0 +1,121 @@
+// The trajectory optimisation of paper section V: scenario, limits, options and result.
+#pragma once
+
+#include <Eigen/Dense>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "morphdrone/model.hpp"
+
+namespace morphdrone {
+
+// A checkpoint quantity: hard within +-tolerance per axis, or soft with a weight in the cost.
+struct Target {
+  Eigen::Vector3d value = Eigen::Vector3d::Zero();
+  Eigen::Vector3d tolerance = Eigen::Vector3d::Zero();
+  double weight = 0.0;
+  bool hard = true;
+};
+
+struct Checkpoint {
+  int knot = 0;
+  std::optional<Target> position;          // world [m]
+  std::optional<Target> velocity;          // [m/s], world or body axes
+  bool velocity_in_body = false;
+  std::optional<Target> orientation;       // roll, pitch, yaw (ZYX, base frame FLU) [rad]
+  std::optional<Target> angular_velocity;  // world [rad/s]
+};
+
+struct Obstacle {
+  enum class Kind { Sphere, Cylinder, HalfSpace };
+  Kind kind = Kind::Sphere;
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // sphere centre; cylinder axis point (x, y)
+  double radius = 0.0;
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // half-space: normal . x >= offset
+  double offset = 0.0;
+};
+
+struct InitialState {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector4d quaternion = Eigen::Vector4d(1, 0, 0, 0);  // w x y z, base to world
+  Eigen::Vector3d velocity = Eigen::Vector3d(10, 0, 0);      // world
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();  // world
+  Eigen::VectorXd joint_positions;                             // empty means zero
+};
+
+struct Environment {
+  double gravity = 9.81;
+  Eigen::Vector3d wind = Eigen::Vector3d(-1, 0, 0);
+  double air_density = 1.225;
+  double air_viscosity = 1.8375e-5;
+};
+
+struct Scenario {
+  std::string name;
+  int knots = 0;  // N: knots are numbered 0..N
+  InitialState initial;
+  std::vector<Checkpoint> checkpoints;  // strictly increasing knots, the last at N
+  std::vector<Obstacle> obstacles;
+  Environment environment;
+};
+
+// Limits of the design (from its servomotors, propulsion unit and the method's defaults).
+struct Limits {
+  Eigen::VectorXd joint_position_lower, joint_position_upper;  // [rad]
+  Eigen::VectorXd joint_velocity, joint_acceleration;          // |s_dot|, |s_ddot|
+  Eigen::VectorXd joint_torque, joint_torque_rate;             // |tau|, |tau_dot|
+  double thrust = 0.0, thrust_rate = 0.0;                      // 0 <= u <= thrust, |u_dot|
+  Eigen::Matrix<double, 3, 2> alpha = Eigen::Matrix<double, 3, 2>::Zero();  // [rad] per body
+  Eigen::Matrix<double, 3, 2> beta = Eigen::Matrix<double, 3, 2>::Zero();
+  double speed = 25.0, angular_rate = 1.0, angular_acceleration = 10.0;
+  double time_step_min = 1e-3, time_step_max = 0.1;
+};
+
+struct SolveOptions {
+  double controller_weight = 20.0;  // psi: cost = psi * time + energy
+  double tolerance = 1e-6;
+  double acceptable_tolerance = 1e-4;
+  int max_iterations = 1000;
+  double max_cpu_time = 60.0;  // [s] per attempt
+  std::string linear_solver = "mumps";
+  int print_level = 0;
+  bool retry = true;  // a second attempt with another barrier strategy after a failure
+};
+
+// Every state and control per knot (columns are knots 0..N).
+struct Trajectory {
+  bool success = false;
+  int status = 0;  // Ipopt's ApplicationReturnStatus
+  std::string status_text;
+  int iterations = 0;
+  int attempts = 0;
+  double solve_time = 0.0;  // wall time [s], all attempts
+  double objective = 0.0;
+  double mission_time = 0.0;
+  double energy = 0.0;  // propeller + joints [J]
+  double propeller_energy = 0.0;
+  Eigen::VectorXd joint_energy;
+  double max_violation = 0.0;  // largest constraint or bound violation at the returned point
+  Eigen::VectorXd time;        // time of each knot [s]
+  Eigen::VectorXd time_steps;  // dt of each knot (dt_0 = 0)
+  Eigen::MatrixXd joint_positions, joint_velocities, joint_accelerations, joint_torques,
+      joint_torque_rates;
+  Eigen::MatrixXd position, velocity, acceleration, quaternion, angular_velocity,
+      angular_acceleration;
+  Eigen::VectorXd thrust, thrust_rate;
+  Eigen::MatrixXd aero_angles;  // 6 x (N+1): alpha, beta of fuselage, right wing, left wing [rad]
+  Eigen::MatrixXd air_velocity, aero_coefficients;
+  Eigen::MatrixXd power;  // (1 + nj) x (N+1): propeller, joints [W]
+  Eigen::MatrixXd variables;  // raw knot variables, nx x (N+1), for warm starts
+};
+
+// Throws std::invalid_argument, naming the field, for a scenario or limits that cannot be solved
+// (NaN, knots out of range, a start inside an obstacle, ...).
+void validate(const Model& model, const Scenario& scenario, const Limits& limits);
+
+// One trajectory optimisation. Never throws for a solver failure: the result says so.
+Trajectory solve(const Model& model, const Scenario& scenario, const Limits& limits,
+                 const SolveOptions& options = {}, const Trajectory* warm_start = nullptr);
+
+}  // namespace morphdrone

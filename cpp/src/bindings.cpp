@@ -1,0 +1,166 @@
+// Python bindings of the C++ core: the same names as in C++ (morphdrone::X -> morphdrone._core.X).
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "morphdrone/model.hpp"
+#include "morphdrone/problem.hpp"
+
+namespace py = pybind11;
+using namespace morphdrone;
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "morphdrone C++ core: generated multibody model and trajectory optimiser";
+
+  py::class_<Model>(m, "Model")
+      .def(py::init<int, Eigen::VectorXd>(), py::arg("joints_per_wing"), py::arg("parameters"))
+      .def_readonly("joints_per_wing", &Model::joints_per_wing)
+      .def_readwrite("parameters", &Model::parameters)
+      .def_property_readonly("n_joints", &Model::n_joints)
+      .def_property_readonly("nq", &Model::nq)
+      .def_property_readonly("nv", &Model::nv)
+      .def_static("parameter_count", &Model::parameter_count);
+  py::class_<Data>(m, "Data").def(py::init<const Model&>());
+
+  py::class_<Kinematics>(m, "Kinematics")
+      .def_readonly("frame_positions", &Kinematics::frame_positions)
+      .def_readonly("frame_rotations", &Kinematics::frame_rotations)
+      .def_readonly("collision_points", &Kinematics::collision_points);
+  py::class_<AeroState>(m, "AeroState")
+      .def_readonly("generalized_force", &AeroState::generalized_force)
+      .def_readonly("angles", &AeroState::angles);
+
+  m.def("rnea", &rnea, py::arg("model"), py::arg("data"), py::arg("qpos"), py::arg("qvel"),
+        py::arg("qacc"));
+  m.def("mass_matrix", &mass_matrix, py::arg("model"), py::arg("data"), py::arg("qpos"));
+  m.def("bias", &bias, py::arg("model"), py::arg("data"), py::arg("qpos"), py::arg("qvel"));
+  m.def("kinematics", &kinematics, py::arg("model"), py::arg("data"), py::arg("qpos"));
+  m.def("frame_jacobians", &frame_jacobians, py::arg("model"), py::arg("data"), py::arg("qpos"));
+  m.def("aero", &aero, py::arg("model"), py::arg("data"), py::arg("qpos"), py::arg("qvel"));
+  m.def("propulsion_wrench", &propulsion_wrench, py::arg("model"), py::arg("data"),
+        py::arg("thrust"));
+  m.def("power", &power, py::arg("model"), py::arg("data"), py::arg("qvel"), py::arg("tau"),
+        py::arg("thrust"));
+
+  py::class_<Target>(m, "Target")
+      .def(py::init<>())
+      .def_readwrite("value", &Target::value)
+      .def_readwrite("tolerance", &Target::tolerance)
+      .def_readwrite("weight", &Target::weight)
+      .def_readwrite("hard", &Target::hard);
+  py::class_<Checkpoint>(m, "Checkpoint")
+      .def(py::init<>())
+      .def_readwrite("knot", &Checkpoint::knot)
+      .def_readwrite("position", &Checkpoint::position)
+      .def_readwrite("velocity", &Checkpoint::velocity)
+      .def_readwrite("velocity_in_body", &Checkpoint::velocity_in_body)
+      .def_readwrite("orientation", &Checkpoint::orientation)
+      .def_readwrite("angular_velocity", &Checkpoint::angular_velocity);
+  py::class_<Obstacle> obstacle(m, "Obstacle");
+  py::enum_<Obstacle::Kind>(obstacle, "Kind")
+      .value("Sphere", Obstacle::Kind::Sphere)
+      .value("Cylinder", Obstacle::Kind::Cylinder)
+      .value("HalfSpace", Obstacle::Kind::HalfSpace);
+  obstacle.def(py::init<>())
+      .def_readwrite("kind", &Obstacle::kind)
+      .def_readwrite("center", &Obstacle::center)
+      .def_readwrite("radius", &Obstacle::radius)
+      .def_readwrite("normal", &Obstacle::normal)
+      .def_readwrite("offset", &Obstacle::offset);
+  py::class_<InitialState>(m, "InitialState")
+      .def(py::init<>())
+      .def_readwrite("position", &InitialState::position)
+      .def_readwrite("quaternion", &InitialState::quaternion)
+      .def_readwrite("velocity", &InitialState::velocity)
+      .def_readwrite("angular_velocity", &InitialState::angular_velocity)
+      .def_readwrite("joint_positions", &InitialState::joint_positions);
+  py::class_<Environment>(m, "Environment")
+      .def(py::init<>())
+      .def_readwrite("gravity", &Environment::gravity)
+      .def_readwrite("wind", &Environment::wind)
+      .def_readwrite("air_density", &Environment::air_density)
+      .def_readwrite("air_viscosity", &Environment::air_viscosity);
+  py::class_<Scenario>(m, "Scenario")
+      .def(py::init<>())
+      .def_readwrite("name", &Scenario::name)
+      .def_readwrite("knots", &Scenario::knots)
+      .def_readwrite("initial", &Scenario::initial)
+      .def_readwrite("checkpoints", &Scenario::checkpoints)
+      .def_readwrite("obstacles", &Scenario::obstacles)
+      .def_readwrite("environment", &Scenario::environment);
+  py::class_<Limits>(m, "Limits")
+      .def(py::init<>())
+      .def_readwrite("joint_position_lower", &Limits::joint_position_lower)
+      .def_readwrite("joint_position_upper", &Limits::joint_position_upper)
+      .def_readwrite("joint_velocity", &Limits::joint_velocity)
+      .def_readwrite("joint_acceleration", &Limits::joint_acceleration)
+      .def_readwrite("joint_torque", &Limits::joint_torque)
+      .def_readwrite("joint_torque_rate", &Limits::joint_torque_rate)
+      .def_readwrite("thrust", &Limits::thrust)
+      .def_readwrite("thrust_rate", &Limits::thrust_rate)
+      .def_readwrite("alpha", &Limits::alpha)
+      .def_readwrite("beta", &Limits::beta)
+      .def_readwrite("speed", &Limits::speed)
+      .def_readwrite("angular_rate", &Limits::angular_rate)
+      .def_readwrite("angular_acceleration", &Limits::angular_acceleration)
+      .def_readwrite("time_step_min", &Limits::time_step_min)
+      .def_readwrite("time_step_max", &Limits::time_step_max);
+  py::class_<SolveOptions>(m, "SolveOptions")
+      .def(py::init<>())
+      .def_readwrite("controller_weight", &SolveOptions::controller_weight)
+      .def_readwrite("tolerance", &SolveOptions::tolerance)
+      .def_readwrite("acceptable_tolerance", &SolveOptions::acceptable_tolerance)
+      .def_readwrite("max_iterations", &SolveOptions::max_iterations)
+      .def_readwrite("max_cpu_time", &SolveOptions::max_cpu_time)
+      .def_readwrite("linear_solver", &SolveOptions::linear_solver)
+      .def_readwrite("print_level", &SolveOptions::print_level)
+      .def_readwrite("retry", &SolveOptions::retry);
+
+  py::class_<Trajectory> traj(m, "Trajectory");
+  traj.def(py::init<>());
+#define MD_FIELD(name) traj.def_readwrite(#name, &Trajectory::name)
+  MD_FIELD(success);
+  MD_FIELD(status);
+  MD_FIELD(status_text);
+  MD_FIELD(iterations);
+  MD_FIELD(attempts);
+  MD_FIELD(solve_time);
+  MD_FIELD(objective);
+  MD_FIELD(mission_time);
+  MD_FIELD(energy);
+  MD_FIELD(propeller_energy);
+  MD_FIELD(joint_energy);
+  MD_FIELD(max_violation);
+  MD_FIELD(time);
+  MD_FIELD(time_steps);
+  MD_FIELD(joint_positions);
+  MD_FIELD(joint_velocities);
+  MD_FIELD(joint_accelerations);
+  MD_FIELD(joint_torques);
+  MD_FIELD(joint_torque_rates);
+  MD_FIELD(position);
+  MD_FIELD(velocity);
+  MD_FIELD(acceleration);
+  MD_FIELD(quaternion);
+  MD_FIELD(angular_velocity);
+  MD_FIELD(angular_acceleration);
+  MD_FIELD(thrust);
+  MD_FIELD(thrust_rate);
+  MD_FIELD(aero_angles);
+  MD_FIELD(air_velocity);
+  MD_FIELD(aero_coefficients);
+  MD_FIELD(power);
+  MD_FIELD(variables);
+#undef MD_FIELD
+
+  m.def("validate", &validate, py::arg("model"), py::arg("scenario"), py::arg("limits"));
+  m.def(
+      "solve",
+      [](const Model& model, const Scenario& scenario, const Limits& limits,
+         const SolveOptions& options, const Trajectory* warm_start) {
+        py::gil_scoped_release release;  // solves on several Python threads run in parallel
+        return solve(model, scenario, limits, options, warm_start);
+      },
+      py::arg("model"), py::arg("scenario"), py::arg("limits"), py::arg("options") = SolveOptions(),
+      py::arg("warm_start") = nullptr);
+}

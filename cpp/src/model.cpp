@@ -1,0 +1,120 @@
+#include "morphdrone/model.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace morphdrone {
+namespace {
+
+void check_size(const Eigen::VectorXd& v, int n, const char* what) {
+  if (v.size() != n)
+    throw std::invalid_argument(std::string(what) + " must have " + std::to_string(n) +
+                                " entries, got " + std::to_string(v.size()));
+  if (!v.allFinite()) throw std::invalid_argument(std::string(what) + " has NaN or infinite entries");
+}
+
+}  // namespace
+
+int Model::parameter_count(int joints_per_wing) {
+  Evaluator e(*variant_functions(joints_per_wing).bias);
+  return e.sparsity_in(2).nnz();
+}
+
+Model::Model(int joints_per_wing_, Eigen::VectorXd parameters_)
+    : joints_per_wing(joints_per_wing_), parameters(std::move(parameters_)) {
+  check_size(parameters, parameter_count(joints_per_wing), "model parameters");
+}
+
+Data::Data(const Model& m)
+    : rnea(*variant_functions(m.joints_per_wing).rnea),
+      mass_matrix(*variant_functions(m.joints_per_wing).mass_matrix),
+      bias(*variant_functions(m.joints_per_wing).bias),
+      kinematics(*variant_functions(m.joints_per_wing).kinematics),
+      frame_jacobians(*variant_functions(m.joints_per_wing).frame_jacobians),
+      aero(*variant_functions(m.joints_per_wing).aero),
+      propulsion(*variant_functions(m.joints_per_wing).propulsion),
+      power(*variant_functions(m.joints_per_wing).power) {}
+
+Eigen::VectorXd rnea(const Model& model, Data& data, const Eigen::VectorXd& qpos,
+                     const Eigen::VectorXd& qvel, const Eigen::VectorXd& qacc) {
+  check_size(qpos, model.nq(), "qpos");
+  check_size(qvel, model.nv(), "qvel");
+  check_size(qacc, model.nv(), "qacc");
+  Eigen::VectorXd tau(model.nv());
+  data.rnea({qpos.data(), qvel.data(), qacc.data(), model.parameters.data()}, {tau.data()});
+  return tau;
+}
+
+Eigen::MatrixXd mass_matrix(const Model& model, Data& data, const Eigen::VectorXd& qpos) {
+  check_size(qpos, model.nq(), "qpos");
+  const Sparsity& sp = data.mass_matrix.sparsity_out(0);
+  std::vector<double> nz(sp.nnz());
+  data.mass_matrix({qpos.data(), model.parameters.data()}, {nz.data()});
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(sp.rows, sp.cols);
+  for (int c = 0; c < sp.cols; ++c)
+    for (int k = sp.colind[c]; k < sp.colind[c + 1]; ++k) M(sp.row[k], c) = nz[k];
+  return M;
+}
+
+Eigen::VectorXd bias(const Model& model, Data& data, const Eigen::VectorXd& qpos,
+                     const Eigen::VectorXd& qvel) {
+  check_size(qpos, model.nq(), "qpos");
+  check_size(qvel, model.nv(), "qvel");
+  Eigen::VectorXd h(model.nv());
+  data.bias({qpos.data(), qvel.data(), model.parameters.data()}, {h.data()});
+  return h;
+}
+
+Kinematics kinematics(const Model& model, Data& data, const Eigen::VectorXd& qpos) {
+  check_size(qpos, model.nq(), "qpos");
+  Eigen::Matrix<double, 3, 4> pos;
+  Eigen::Matrix<double, 9, 4> rot;
+  Kinematics k;
+  data.kinematics({qpos.data(), model.parameters.data()},
+                  {pos.data(), rot.data(), k.collision_points.data()});
+  for (int i = 0; i < 4; ++i) {
+    k.frame_positions[i] = pos.col(i);
+    k.frame_rotations[i] = Eigen::Map<const Eigen::Matrix3d>(rot.col(i).data());
+  }
+  return k;
+}
+
+Eigen::MatrixXd frame_jacobians(const Model& model, Data& data, const Eigen::VectorXd& qpos) {
+  check_size(qpos, model.nq(), "qpos");
+  const Sparsity& sp = data.frame_jacobians.sparsity_out(0);
+  std::vector<double> nz(sp.nnz());
+  Eigen::VectorXd qvel = Eigen::VectorXd::Zero(model.nv());  // unused: J depends on qpos only
+  data.frame_jacobians({qpos.data(), qvel.data(), model.parameters.data()}, {nz.data()});
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(sp.rows, sp.cols);
+  for (int c = 0; c < sp.cols; ++c)
+    for (int k = sp.colind[c]; k < sp.colind[c + 1]; ++k) J(sp.row[k], c) = nz[k];
+  return J;
+}
+
+AeroState aero(const Model& model, Data& data, const Eigen::VectorXd& qpos,
+               const Eigen::VectorXd& qvel) {
+  check_size(qpos, model.nq(), "qpos");
+  check_size(qvel, model.nv(), "qvel");
+  AeroState a;
+  a.generalized_force.resize(model.nv());
+  data.aero({qpos.data(), qvel.data(), model.parameters.data()},
+            {a.generalized_force.data(), a.angles.data()});
+  return a;
+}
+
+Eigen::Matrix<double, 6, 1> propulsion_wrench(const Model& model, Data& data, double thrust) {
+  Eigen::Matrix<double, 6, 1> w;
+  data.propulsion({&thrust, model.parameters.data()}, {w.data()});
+  return w;
+}
+
+Eigen::VectorXd power(const Model& model, Data& data, const Eigen::VectorXd& qvel,
+                      const Eigen::VectorXd& tau, double thrust) {
+  check_size(qvel, model.nv(), "qvel");
+  check_size(tau, model.n_joints(), "tau");
+  Eigen::VectorXd p(1 + model.n_joints());
+  data.power({qvel.data(), tau.data(), &thrust, model.parameters.data()}, {p.data()});
+  return p;
+}
+
+}  // namespace morphdrone

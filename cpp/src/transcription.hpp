@@ -1,0 +1,107 @@
+// Direct multiple shooting transcription of a scenario into a sparse NLP, assembled from the
+// generated per-knot function, its Jacobian and its Lagrangian Hessian.
+#pragma once
+
+#include <Eigen/Dense>
+#include <array>
+#include <vector>
+
+#include "morphdrone/generated.hpp"
+#include "morphdrone/layout.hpp"
+#include "morphdrone/problem.hpp"
+
+namespace morphdrone {
+
+class Transcription {
+ public:
+  Transcription(const Model& model, const Scenario& scenario, const Limits& limits,
+                const SolveOptions& options);
+
+  int n_variables() const { return n_var_; }
+  int n_constraints() const { return static_cast<int>(g_lower_.size()); }
+  int knots() const { return N_; }
+  int nx() const { return nx_; }
+  int n_segments() const { return static_cast<int>(segment_knots_.size()); }
+  int variable(int knot, int local) const { return knot * nx_ + local; }
+  int time_step_variable(int segment) const { return (N_ + 1) * nx_ + segment; }
+  int segment_of(int knot) const { return knot_segment_[knot]; }
+
+  const std::vector<double>& x_lower() const { return x_lower_; }
+  const std::vector<double>& x_upper() const { return x_upper_; }
+  const std::vector<double>& g_lower() const { return g_lower_; }
+  const std::vector<double>& g_upper() const { return g_upper_; }
+  int jacobian_nnz() const { return static_cast<int>(jac_row_.size()); }
+  int hessian_nnz() const { return static_cast<int>(hess_row_.size()); }
+  const std::vector<int>& jacobian_rows() const { return jac_row_; }
+  const std::vector<int>& jacobian_cols() const { return jac_col_; }
+  const std::vector<int>& hessian_rows() const { return hess_row_; }
+  const std::vector<int>& hessian_cols() const { return hess_col_; }
+
+  double objective(const double* x);
+  void objective_gradient(const double* x, double* grad);
+  void constraints(const double* x, double* g);
+  void jacobian(const double* x, double* values);
+  void hessian(const double* x, double obj_factor, const double* lambda, double* values);
+
+  // Knot outputs y_k at x (after any of the calls above with the same x).
+  const Eigen::VectorXd& outputs(const double* x, int knot);
+  void invalidate() { y_valid_ = jac_valid_ = false; }
+
+ private:
+  struct DirectRow {
+    int knot, output;
+  };
+  // g = phi(y_k[outputs]) with phi quadratic in three outputs: sphere |c-o|^2 - r^2, cylinder
+  // (horizontal distance)^2 - r^2, half-space n.c - d, soft target w |y - t|^2.
+  struct Composite {
+    int knot;
+    std::array<int, 3> outputs;
+    Eigen::Vector3d center, weights;  // phi = sum_m weights_m (y_m - center_m)^2 + linear.y + c0
+    Eigen::Vector3d linear;
+    double constant;
+    std::vector<int> columns;                  // NLP variables touched (union of the rows)
+    std::array<std::vector<int>, 3> row_slot;  // per output row: index into columns of each nz
+    std::vector<int> jac_slot;                 // constraint composites: first Jacobian entry
+    std::vector<int> hess_slot;                // lower triangle of columns x columns
+  };
+
+  void gather(const double* x, int knot, double* xk, double* xprev, double* dt) const;
+  void evaluate_outputs(const double* x);
+  void evaluate_jacobians(const double* x);
+  double composite_value(const Composite& c, const Eigen::VectorXd& y) const;
+  Eigen::Vector3d composite_gradient(const Composite& c, const Eigen::VectorXd& y) const;
+  void add_composite(Composite c, bool is_constraint, double lower, double upper);
+  int hessian_slot(int i, int j);
+
+  Model model_;
+  Scenario scenario_;
+  Limits limits_;
+  SolveOptions options_;
+  int N_, nj_, nx_, nxp_, nz_, ny_, n_var_;
+  layout::KnotVariables xv_;
+  layout::KnotOutputs yo_;
+  std::vector<int> segment_knots_, knot_segment_;
+  std::vector<double> x_lower_, x_upper_, g_lower_, g_upper_;
+
+  Evaluator f_, f_jac_, f_hess_;
+  Sparsity jac_sp_, hess_sp_;
+  std::vector<std::vector<std::pair<int, int>>> jac_rows_of_output_;  // output -> (nz, z col)
+  std::vector<std::vector<int>> zmap_;                                // knot -> z col -> variable
+
+  std::vector<DirectRow> direct_;  // constraint rows 0..direct_.size()-1
+  std::vector<int> direct_jac_slot_;
+  std::vector<Composite> constraint_composites_, cost_composites_;
+  std::vector<int> energy_knots_;
+
+  std::vector<int> jac_row_, jac_col_;
+  std::vector<int> hess_row_, hess_col_;
+  std::vector<std::vector<int>> knot_hess_slot_;  // knot -> hessian nz -> slot (-1 unused)
+  std::vector<std::pair<long long, int>> hess_index_;  // sorted (key, slot) during setup
+
+  std::vector<Eigen::VectorXd> y_;
+  std::vector<std::vector<double>> jac_values_;
+  bool y_valid_ = false, jac_valid_ = false;
+  std::vector<double> xk_, xprev_, lam_y_, hess_values_;
+};
+
+}  // namespace morphdrone

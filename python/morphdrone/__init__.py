@@ -1,0 +1,19 @@
+"""morphdrone: co-design of morphing-wing drones (Bergonti et al., ICRA 2024) as a tool.
+
+The package is importable without its compiled core (the code generator runs at build time from
+the source tree); the C++ evaluator and solver are loaded on first use.
+"""
+
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+
+def __getattr__(name: str):
+    # Lazy access to the compiled core, so that `python -m morphdrone.model.generate` works in the
+    # build before the extension exists.
+    if name == "_core":
+        import importlib
+
+        return importlib.import_module("morphdrone._core")
+    raise AttributeError(f"module 'morphdrone' has no attribute {name!r}")

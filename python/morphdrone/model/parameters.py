@@ -1,0 +1,175 @@
+"""Layout of the runtime parameter vector of the generated model.
+
+Every design quantity (lengths, masses, inertias, joint axes, catalog figures, aerodynamic
+coefficients) and the environment (gravity, wind, air) is an entry of one flat vector, so one
+compiled code serves every design with the same number of joints per wing. The same layout object
+packs numbers (numpy) and unpacks symbols (CasADi), so the two cannot drift apart.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .description import N_BASIS, Inertia, ModelDescription, Placement
+
+N_AERO_BODIES = 3
+N_COLLISION_POINTS_PER_BODY = 2  # nose and tail; wing-tip leading and trailing edge
+N_COLLISION_POINTS = 3 * N_COLLISION_POINTS_PER_BODY
+POWER_SMOOTHING = 1e-2  # [W] width of the smooth max(P, 0)
+
+
+@dataclass(frozen=True)
+class Environment:
+    gravity: float = 9.81
+    wind: tuple[float, float, float] = (-1.0, 0.0, 0.0)
+    air_density: float = 1.225
+    air_viscosity: float = 1.8375e-5
+
+
+def _fields(joints_per_wing: int) -> list[tuple[str, int]]:
+    """(name, size) of every parameter block, in order."""
+    f: list[tuple[str, int]] = [
+        ("gravity", 1),
+        ("wind", 3),
+        ("air_density", 1),
+        ("air_viscosity", 1),
+        ("power_smoothing", 1),
+        ("base.inertia", 10),
+    ]
+    for side in ("right", "left"):
+        for j in range(joints_per_wing):
+            p = f"{side}.joint{j}"
+            f += [
+                (p + ".rotation", 9),
+                (p + ".translation", 3),
+                (p + ".axis", 3),
+                (p + ".inertia", 10),
+                (p + ".friction", 1),
+                (p + ".copper_loss", 1),
+            ]
+    for b in range(N_AERO_BODIES):
+        p = f"aero{b}"
+        f += [
+            (p + ".rotation", 9),
+            (p + ".translation", 3),
+            (p + ".area", 1),
+            (p + ".chord", 1),
+            (p + ".span", 1),
+            (p + ".coefficients", 6 * N_BASIS),
+        ]
+    f += [
+        ("propeller.rotation", 9),
+        ("propeller.translation", 3),
+        ("propeller.power", 3),
+        ("propeller.torque_ratio", 1),
+        ("collision_points", 3 * N_COLLISION_POINTS),
+    ]
+    return f
+
+
+class ParameterLayout:
+    """Offsets of the named blocks of the parameter vector for one joint count."""
+
+    def __init__(self, joints_per_wing: int):
+        if joints_per_wing not in (0, 1, 2, 3):
+            raise ValueError(f"joints_per_wing must be 0, 1, 2 or 3, got {joints_per_wing!r}")
+        self.joints_per_wing = joints_per_wing
+        self.offsets: dict[str, tuple[int, int]] = {}
+        k = 0
+        for name, size in _fields(joints_per_wing):
+            self.offsets[name] = (k, size)
+            k += size
+        self.size = k
+
+    def get(self, vector, name: str):
+        k, n = self.offsets[name]
+        return vector[k : k + n]
+
+    def names(self) -> list[str]:
+        return list(self.offsets)
+
+
+def _inertia_entries(inertia: Inertia) -> list[float]:
+    I = np.asarray(inertia.inertia, dtype=float)
+    return [
+        inertia.mass,
+        *np.asarray(inertia.com, dtype=float),
+        I[0, 0],
+        I[1, 1],
+        I[2, 2],
+        I[0, 1],
+        I[0, 2],
+        I[1, 2],
+    ]
+
+
+def _placement_entries(p: Placement) -> tuple[list[float], list[float]]:
+    # Column-major, as CasADi reshapes.
+    R = np.asarray(p.rotation, dtype=float)
+    return list(R.flatten(order="F")), list(np.asarray(p.translation, dtype=float))
+
+
+def pack(description: ModelDescription, environment: Environment | None = None) -> np.ndarray:
+    """The parameter vector of a described drone in an environment."""
+    env = environment or Environment()
+    layout = ParameterLayout(description.joints_per_wing)
+    values = np.zeros(layout.size)
+
+    def put(name: str, data) -> None:
+        k, n = layout.offsets[name]
+        data = np.asarray(data, dtype=float).ravel()
+        if data.size != n:
+            raise ValueError(f"parameter block {name} expects {n} values, got {data.size}")
+        if not np.all(np.isfinite(data)):
+            raise ValueError(f"parameter block {name} has non-finite values: {data}")
+        values[k : k + n] = data
+
+    put("gravity", env.gravity)
+    put("wind", env.wind)
+    put("air_density", env.air_density)
+    put("air_viscosity", env.air_viscosity)
+    put("power_smoothing", POWER_SMOOTHING)
+    put("base.inertia", _inertia_entries(description.base_inertia))
+    for wing in description.wings:
+        if len(wing.joints) != description.joints_per_wing:
+            raise ValueError("both wings must have the same number of joints")
+        for j, joint in enumerate(wing.joints):
+            p = f"{wing.side}.joint{j}"
+            rot, tr = _placement_entries(joint.placement)
+            put(p + ".rotation", rot)
+            put(p + ".translation", tr)
+            axis = np.asarray(joint.axis, dtype=float)
+            put(p + ".axis", axis / np.linalg.norm(axis))
+            put(p + ".inertia", _inertia_entries(joint.child_inertia))
+            put(p + ".friction", joint.servomotor.viscous_friction)
+            servo = joint.servomotor
+            # DC-motor copper loss R * (tau / k_t)^2; see docs/model.md for the paper's form.
+            put(p + ".copper_loss", servo.resistance / servo.torque_constant**2)
+    if len(description.aero_bodies) != N_AERO_BODIES:
+        raise ValueError(f"expected {N_AERO_BODIES} aerodynamic bodies (fuselage, right, left)")
+    for b, body in enumerate(description.aero_bodies):
+        p = f"aero{b}"
+        rot, tr = _placement_entries(body.frame)
+        put(p + ".rotation", rot)
+        put(p + ".translation", tr)
+        put(p + ".area", body.area)
+        put(p + ".chord", body.chord)
+        put(p + ".span", body.span)
+        put(p + ".coefficients", np.asarray(body.model.coefficients, dtype=float).reshape(6, N_BASIS))
+    prop = description.propulsion
+    rot, tr = _placement_entries(prop.frame)
+    put("propeller.rotation", rot)
+    put("propeller.translation", tr)
+    put("propeller.power", prop.power_coefficients)
+    put("propeller.torque_ratio", prop.torque_thrust_ratio)
+    points = [np.asarray(description.base_collision_points, dtype=float).reshape(-1, 3)]
+    points += [np.asarray(w.collision_points, dtype=float).reshape(-1, 3) for w in description.wings]
+    for pts in points:
+        if pts.shape[0] != N_COLLISION_POINTS_PER_BODY:
+            raise ValueError(
+                f"each body needs {N_COLLISION_POINTS_PER_BODY} collision points, got {pts.shape[0]}"
+            )
+    put("collision_points", np.concatenate(points))
+    return values
