@@ -255,6 +255,7 @@ def _run_local(
         inflight: dict[Future, Task] = {}
         crashed: list[Task] = []
         try:
+            _check_pool_starts(pool)
             while (queue or suspects or inflight) and not crashed:
                 source, limit = (suspects, 1) if suspects else (queue, window)
                 while source and len(inflight) < limit:
@@ -296,6 +297,24 @@ def _run_local(
             raise
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _ping() -> int:
+    return 0
+
+
+def _check_pool_starts(pool: ProcessPoolExecutor) -> None:
+    # A pool that cannot even start a worker must not turn every task into a stored "worker
+    # died" failure (which a resume would then skip): fail loudly instead.
+    try:
+        pool.submit(_ping).result()
+    except BrokenProcessPool:
+        raise RuntimeError(
+            "run_sweep: local worker processes die at start-up, before running any task. "
+            "The usual cause is a script that calls run_sweep at import time: put the call under "
+            "`if __name__ == '__main__':` (workers are started with "
+            f"{_mp_context().get_start_method()}, which re-imports the main module)."
+        ) from None
 
 
 def _kill_pool(pool: ProcessPoolExecutor) -> None:

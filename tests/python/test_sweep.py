@@ -171,7 +171,8 @@ def test_worker_crash_is_a_failed_result(tmp_path):
 
 
 def child_main(db: str, log: str) -> None:
-    """Entry point of the sweep that test_resume_after_kill kills."""
+    """Entry point of the sweep that the kill and interrupt tests stop."""
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # even if our parent ignores it
     tasks = _tasks(_validation_subset())
     run_sweep(
         tasks,
@@ -191,19 +192,9 @@ def test_resume_after_kill_9(tmp_path):
     db, log = tmp_path / "r.sqlite", tmp_path / "evaluations.log"
     opts = {"delay": 0.1, "log": str(log)}
     tasks = _tasks(_validation_subset())  # 33 tasks, about 0.1 s each
-    code = (
-        f"import sys; sys.path[:0] = [{str(TESTS_DIR)!r}, {str(PYTHON_DIR)!r}]; "
-        f"import test_sweep; test_sweep.child_main({str(db)!r}, {str(log)!r})"
-    )
-    child = subprocess.Popen([sys.executable, "-c", code], start_new_session=True)
+    child = _start_child(db, log)
     try:
-        deadline = time.monotonic() + 60
-        n_before = 0
-        while n_before < 8 and time.monotonic() < deadline and child.poll() is None:
-            time.sleep(0.05)
-            if db.exists():
-                n_before = ResultStore(db).count()
-        assert child.poll() is None, "the sweep finished before it could be killed"
+        _wait_for_results(child, db, 8)
         os.kill(child.pid, signal.SIGKILL)  # the sweep process only: its workers are orphaned
         child.wait()
     finally:
@@ -257,3 +248,74 @@ def test_dask_local_cluster_matches_local_pool(tmp_path):
             by_client = ResultStore(tmp_path / "client.sqlite")
             run_sweep(tasks[:4], cruise_estimate, by_client, scheduler=client, progress=False)
             assert by_client.count() == 4
+
+
+def _start_child(db: Path, log: Path) -> subprocess.Popen:
+    code = (
+        f"import sys; sys.path[:0] = [{str(TESTS_DIR)!r}, {str(PYTHON_DIR)!r}]; "
+        f"import test_sweep; test_sweep.child_main({str(db)!r}, {str(log)!r})"
+    )
+    return subprocess.Popen(
+        [sys.executable, "-c", code], start_new_session=True, stderr=subprocess.PIPE, text=True
+    )
+
+
+def _wait_for_results(child: subprocess.Popen, db: Path, n: int) -> int:
+    deadline, count = time.monotonic() + 60, 0
+    while count < n and time.monotonic() < deadline and child.poll() is None:
+        time.sleep(0.05)
+        if db.exists():
+            count = ResultStore(db).count()
+    assert child.poll() is None, "the sweep finished before it could be stopped"
+    return count
+
+
+def test_ctrl_c_stops_at_once_and_keeps_what_is_stored(tmp_path):
+    db, log = tmp_path / "r.sqlite", tmp_path / "evaluations.log"
+    child = _start_child(db, log)
+    try:
+        _wait_for_results(child, db, 4)
+        t0 = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        _, err = child.communicate(timeout=20)
+        stop_time = time.monotonic() - t0
+        assert child.returncode != 0 and "KeyboardInterrupt" in err
+        assert stop_time < 5  # running tasks are killed, not waited for
+        # No worker left behind: the whole session of the child is gone.
+        deadline = time.monotonic() + 5
+        while time.monotonic() < deadline:
+            try:
+                os.killpg(child.pid, 0)
+            except ProcessLookupError:
+                break
+            time.sleep(0.1)
+        else:
+            pytest.fail("worker processes survived the interrupted sweep")
+    finally:
+        try:
+            os.killpg(child.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    store = ResultStore(db)
+    assert store.conn.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+    n = store.count()
+    assert 4 <= n < 33
+    time.sleep(0.3)
+    assert store.count() == n  # nothing is written after the interrupt
+
+
+def test_workers_that_cannot_start_fail_loudly(tmp_path):
+    # A script without the `if __name__ == "__main__":` guard: every worker dies while starting.
+    # That must be an error, not 15 stored "worker died" results a resume would skip.
+    db = tmp_path / "r.sqlite"
+    script = tmp_path / "unguarded.py"
+    script.write_text(
+        f"import sys\nsys.path[:0] = [{str(TESTS_DIR)!r}, {str(PYTHON_DIR)!r}]\n"
+        "import test_sweep\nfrom morphdrone.store import ResultStore\n"
+        "from morphdrone.sweep import run_sweep\n"
+        f"run_sweep(test_sweep._tasks(), test_sweep.cruise_estimate, ResultStore({str(db)!r}),"
+        " progress=False)\n"
+    )
+    p = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
+    assert p.returncode != 0 and "die at start-up" in p.stderr and "__main__" in p.stderr
+    assert ResultStore(db).count() == 0
