@@ -13,7 +13,6 @@ import time
 from pathlib import Path
 
 import pytest
-
 from morphdrone.store import RESULT_FIELDS, ResultStore, StoreError
 
 PYTHON_DIR = Path(__file__).resolve().parents[2] / "python"

@@ -18,7 +18,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from morphdrone.scenarios import Scenario, codesign_scenarios, get_scenario, validation_sweep
 from morphdrone.store import ResultStore
 from morphdrone.sweep import Task, options_hash, run_sweep
