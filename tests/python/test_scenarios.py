@@ -325,3 +325,23 @@ def test_constructor_validates_and_coerces():
     assert s.initial.velocity.dtype == np.float64
     with pytest.raises(ScenarioError, match=r"checkpoints\[0\].knot: .*got 6"):
         Scenario("x", 5, checkpoints=[Checkpoint(6, velocity=Target(np.ones(3), weight=1))])
+
+
+def test_optimiser_helpers():
+    s = get_scenario("slalom")
+    assert s.segments() == [(0, 30), (30, 60), (60, 90)]
+    g = s.guess_positions()
+    assert g.shape == (91, 3) and g.dtype == np.float64
+    np.testing.assert_allclose(
+        g[[0, 15, 30, 60, 90]], [[0, 0, 0], [10, 3, 0], [20, 6, 0], [40, -6, 0], [60, 0, 0]]
+    )
+    # A checkpoint without a position target is interpolated over.
+    t = Scenario(
+        "x",
+        10,
+        checkpoints=[
+            Checkpoint(4, velocity=Target([1, 0, 0], weight=1)),
+            Checkpoint(10, position=Target([10, 0, 0], tolerance=1)),
+        ],
+    )
+    np.testing.assert_allclose(t.guess_positions()[4], [4, 0, 0])

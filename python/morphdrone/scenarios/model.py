@@ -593,6 +593,23 @@ class Scenario:
                         "move the target or widen its tolerance so part of the box is outside"
                     )
 
+    # -- helpers for the optimiser ------------------------------------------------------------
+
+    def segments(self) -> list[tuple[int, int]]:
+        """(first, last) knot of each segment between consecutive checkpoints, from knot 0.
+        The published runs use one time step per segment (METHOD section 4)."""
+        knots = [0] + [int(c.knot) for c in self.checkpoints]
+        return list(zip(knots[:-1], knots[1:], strict=True))
+
+    def guess_positions(self) -> np.ndarray:
+        """(N+1, 3) positions interpolated linearly in knots through the initial position and the
+        checkpoints' position targets (the published initial guess); constant after the last."""
+        with_pos = [c for c in self.checkpoints if c.position is not None]
+        ks = np.array([0] + [c.knot for c in with_pos], dtype=float)
+        ps = np.array([self.initial.position] + [c.position.value for c in with_pos])
+        k = np.arange(self.knots + 1, dtype=float)
+        return np.column_stack([np.interp(k, ks, ps[:, i]) for i in range(3)])
+
     # -- serialisation ------------------------------------------------------------------------
 
     def to_dict(self) -> dict[str, Any]:
