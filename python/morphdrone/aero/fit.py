@@ -112,7 +112,7 @@ def metrics(y: np.ndarray, pred: np.ndarray) -> dict[str, float]:
         r2 = 1.0 if rmse < 1e-9 else float("nan")
     return {
         "r2": r2,
-        "nrmse": rmse / rng if rng > 0 else rmse,
+        "nrmse": rmse / rng if rng > 1e-12 else (0.0 if rmse < 1e-12 else float("inf")),
         "max_error": float(np.abs(err).max()),
     }
 
