@@ -200,6 +200,12 @@ class ResultStore:
             )
         )
 
+    def design_ids(self) -> set[str]:
+        return {r[0] for r in self.conn.execute("SELECT design_id FROM designs")}
+
+    def scenario_ids(self) -> set[str]:
+        return {r[0] for r in self.conn.execute("SELECT scenario_id FROM scenarios")}
+
     def design_yaml(self, design_id: str) -> str | None:
         row = self.conn.execute(
             "SELECT yaml FROM designs WHERE design_id=?", (design_id,)

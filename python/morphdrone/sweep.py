@@ -173,14 +173,13 @@ def run_sweep(
     all_tasks = _unique_tasks(tasks)
     summary = SweepSummary(total=len(all_tasks), options_hash=ohash)
 
-    # Register what is being computed, so the store is self-describing.
-    store.put_designs({t.design_id: _yaml_of(t.design) for t in all_tasks}.items())
-    store.put_scenarios(
-        {
-            t.scenario_id: (t.scenario_id, getattr(t.scenario, "name", None), _yaml_of(t.scenario))
-            for t in all_tasks
-        }.values()
-    )
+    # Register what is being computed, so the store is self-describing (YAML only for new ones:
+    # dumping 972 scenarios costs a second on every resume otherwise).
+    known_d, known_s = store.design_ids(), store.scenario_ids()
+    new_d = {t.design_id: t.design for t in all_tasks if t.design_id not in known_d}
+    new_s = {t.scenario_id: t.scenario for t in all_tasks if t.scenario_id not in known_s}
+    store.put_designs((i, _yaml_of(d)) for i, d in new_d.items())
+    store.put_scenarios((i, getattr(s, "name", None), _yaml_of(s)) for i, s in new_s.items())
     todo_keys = set(store.missing([(t.design_id, t.scenario_id) for t in all_tasks], ohash))
     todo = [t for t in all_tasks if (t.design_id, t.scenario_id) in todo_keys]
     summary.skipped = len(all_tasks) - len(todo)
