@@ -3,6 +3,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "morphdrone/generated.hpp"
 #include "morphdrone/model.hpp"
 #include "morphdrone/problem.hpp"
 
@@ -152,6 +153,43 @@ PYBIND11_MODULE(_core, m) {
   MD_FIELD(power);
   MD_FIELD(variables);
 #undef MD_FIELD
+
+  // The per-knot function of the optimiser and its derivatives, dense, for tests and tools.
+  auto knot_call = [](int joints_per_wing, int which, const Eigen::VectorXd& x,
+                      const Eigen::VectorXd& x_prev, double dt, const Eigen::VectorXd& params,
+                      const Eigen::VectorXd& lambda) {
+    const auto& v = variant_functions(joints_per_wing);
+    const GeneratedFunction* f = which == 0 ? v.knot : which == 1 ? v.knot_jac : v.knot_hess;
+    Evaluator e(*f);
+    auto check = [&](const Eigen::VectorXd& a, int i, const char* what) {
+      if (a.size() != e.sparsity_in(i).nnz())
+        throw std::invalid_argument(std::string(what) + " must have " +
+                                    std::to_string(e.sparsity_in(i).nnz()) + " entries");
+    };
+    check(x, 0, "x");
+    check(x_prev, 1, "x_prev");
+    check(params, 3, "params");
+    std::vector<const double*> in = {x.data(), x_prev.data(), &dt, params.data()};
+    if (which == 2) {
+      check(lambda, 4, "lambda");
+      in.push_back(lambda.data());
+    }
+    const Sparsity& sp = e.sparsity_out(0);
+    std::vector<double> nz(sp.nnz());
+    e(in, {nz.data()});
+    Eigen::MatrixXd out = Eigen::MatrixXd::Zero(sp.rows, sp.cols);
+    for (int c = 0; c < sp.cols; ++c)
+      for (int k = sp.colind[c]; k < sp.colind[c + 1]; ++k) out(sp.row[k], c) = nz[k];
+    return out;
+  };
+  m.def("knot", [=](int n, const Eigen::VectorXd& x, const Eigen::VectorXd& xp, double dt,
+                    const Eigen::VectorXd& p) { return knot_call(n, 0, x, xp, dt, p, {}); });
+  m.def("knot_jacobian", [=](int n, const Eigen::VectorXd& x, const Eigen::VectorXd& xp, double dt,
+                             const Eigen::VectorXd& p) { return knot_call(n, 1, x, xp, dt, p, {}); });
+  m.def("knot_hessian", [=](int n, const Eigen::VectorXd& x, const Eigen::VectorXd& xp, double dt,
+                            const Eigen::VectorXd& p, const Eigen::VectorXd& lam) {
+    return knot_call(n, 2, x, xp, dt, p, lam);
+  }, "Lower triangle of the Hessian of lambda . y with respect to z = [x, x_prev, dt].");
 
   m.def("validate", &validate, py::arg("model"), py::arg("scenario"), py::arg("limits"));
   m.def(
