@@ -108,7 +108,9 @@ def wing_geometry(aspect_ratio: float, chord: float = 0.2) -> BodyGeometry:
     """One rectangular NACA0009 wing, span = AR * chord, reference point its centroid at
     mid-span (0.172 c behind the leading edge, METHOD.md section 2)."""
     span = aspect_ratio * chord
-    n_span = int(np.clip(round(4 * aspect_ratio), 6, 20))
+    # The lift slope of low-AR wings needs spanwise resolution: 6 cosine-spaced panels put
+    # AR 1 12% high, 20 or more converge to within 1% (checked up to 30).
+    n_span = 24
     s = Surface(
         "wing", "naca0009", chord, span, (0.0, 0.0, 0.0), spanwise_panels=n_span, chordwise_panels=8
     )
