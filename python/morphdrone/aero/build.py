@@ -15,9 +15,10 @@ section drag at each surface's local Reynolds number.
   friction on both faces.
 * Sideslip beyond about +-60 deg: no analysis holds there (METHOD.md). The database still covers
   the paper's wing grid (+-130 deg) with the same linear model, which is what thin-wing theory
-  says to first order (lift ~ cos^2 beta, zero at 90 deg; for |beta| > 90 deg the trailing edge
-  leads and the quadratic forms give the mirror of 180 deg - beta; NeuralFoil is evaluated on
-  the reversed section). Those points are an extrapolation: they keep the fitted functions smooth
+  says to first order (lift ~ cos^2 beta, zero at 90 deg). For |beta| > 90 deg the trailing
+  edge leads: the inviscid wind-axis coefficients are those of the mirror point 180 - beta
+  (the paper's flow5 tables have the same symmetry about 90 deg) and NeuralFoil is evaluated
+  on the reversed section. Those points are an extrapolation: they keep the fitted functions smooth
   and bounded out to the optimiser's constraint (|beta| <= 120 deg for wings); they are not
   validated. The fuselage grid stops at +-30 deg.
 
@@ -334,12 +335,17 @@ def coefficients(geo: BodyGeometry, Q: np.ndarray, alpha_deg, beta_deg, reynolds
     re = np.asarray(reynolds, float)
     d = _directions(a, b)
     qs = 0.5 * geo.s_ref  # rho = 1, |V| = 1
-    f_geo = np.einsum("kij,ni,nj->nk", Q[:3], d, d) / qs + viscous_forces(geo, d, re)
-    m_geo = np.einsum("kij,ni,nj->nk", Q[3:], d, d) / qs
-    f = f_geo @ GEO_TO_FRD  # rows: FRD components (GEO_TO_FRD is diagonal)
-    m = m_geo @ GEO_TO_FRD
-    R = wind_axes(np.radians(a), np.radians(b))  # columns x_w, y_w, z_w in FRD
-    f_w = np.einsum("nij,ni->nj", R, f)
+    # Trailing edge first (|beta| > 90): the VLM keeps its Kutta condition and wake at the
+    # geometric trailing edge and its body-axis forces are those at 180 - beta, but projected on
+    # the reversed wind axes its induced drag would turn into thrust. We take the inviscid
+    # wind-axis coefficients of the mirror point 180 - beta instead (drag stays drag).
+    b_mirror = np.where(np.abs(b) > 90.0, np.sign(b) * 180.0 - b, b)
+    d_inv = _directions(a, b_mirror)
+    f_inv = (np.einsum("kij,ni,nj->nk", Q[:3], d_inv, d_inv) / qs) @ GEO_TO_FRD
+    f_visc = viscous_forces(geo, d, re) @ GEO_TO_FRD  # rows: FRD (GEO_TO_FRD is diagonal)
+    m = (np.einsum("kij,ni,nj->nk", Q[3:], d, d) / qs) @ GEO_TO_FRD
+    f_w = np.einsum("nij,ni->nj", wind_axes(np.radians(a), np.radians(b_mirror)), f_inv)
+    f_w += np.einsum("nij,ni->nj", wind_axes(np.radians(a), np.radians(b)), f_visc)
     out = pd.DataFrame({"alpha": a, "beta": b + 0.0, "reynolds": re})
     out["CD"], out["CY"], out["CL"] = -f_w[:, 0], f_w[:, 1], -f_w[:, 2]
     out["Cl"] = m[:, 0] / geo.b_ref

@@ -1,0 +1,128 @@
+"""`morphdrone aero build | fit | plot`: the aerodynamic database, its identification, plots.
+
+Results go to stdout, logs and progress to stderr; bad input exits with code 2 and a one-line
+error. `add_parser(subparsers)` registers the command in the top-level `morphdrone` CLI;
+`python -m morphdrone.aero.cli ...` runs it alone."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+EXIT_BAD_INPUT = 2
+
+
+class _BadInput(Exception):
+    pass
+
+
+def _build(args) -> int:
+    from morphdrone.aero.build import WING_ASPECT_RATIOS, build_all
+
+    ars = WING_ASPECT_RATIOS if args.aspect_ratio is None else tuple(args.aspect_ratio)
+    for ar in ars:
+        if not 1.0 <= ar <= 5.0:
+            raise _BadInput(f"aspect ratio {ar} outside the design space 1.0..5.0")
+    paths = build_all(args.out, bodies=args.body, aspect_ratios=ars, progress=not args.quiet)
+    for p in paths.values():
+        print(p)
+    return 0
+
+
+def _fit(args) -> int:
+    from morphdrone.aero.database import AeroDatabaseError
+    from morphdrone.aero.fit import DEFAULT_LASSO_ALPHA, fit_database, format_metrics
+
+    terms = None
+    if args.terms:
+        terms = [t.strip() for t in Path(args.terms).read_text().splitlines() if t.strip()]
+    try:
+        model = fit_database(
+            args.database,
+            body=args.body,
+            aspect_ratio=args.aspect_ratio,
+            terms=terms,
+            lasso_alpha=args.lasso_alpha if args.lasso_alpha is not None else DEFAULT_LASSO_ALPHA,
+            refit=not args.no_refit,
+        )
+    except (AeroDatabaseError, ValueError) as err:
+        raise _BadInput(str(err)) from err
+    model.to_yaml(args.output)
+    print(format_metrics(model))
+    print(f"wrote {args.output}", file=sys.stderr)
+    return 0
+
+
+def _plot(args) -> int:
+    from morphdrone.aero.database import AeroDatabaseError, read_database
+    from morphdrone.aero.models import AeroModelError, load_model
+    from morphdrone.aero.plot import plot_model
+
+    try:
+        model = load_model(args.model)
+        data = read_database(args.data) if args.data else None
+    except (AeroModelError, AeroDatabaseError) as err:
+        raise _BadInput(str(err)) from err
+    print(plot_model(model, args.output, data=data, reynolds=args.reynolds))
+    return 0
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    aero = subparsers.add_parser("aero", help="aerodynamic databases and models")
+    sub = aero.add_subparsers(dest="aero_command", required=True)
+
+    b = sub.add_parser("build", help="compute the databases (AeroSandbox VLM + NeuralFoil)")
+    b.add_argument("-o", "--out", type=Path, default=Path("aero_databases"), help="directory")
+    b.add_argument("--body", choices=("all", "fuselage", "wing"), default="all")
+    b.add_argument(
+        "--aspect-ratio",
+        type=float,
+        nargs="+",
+        default=None,
+        help="wing aspect ratios (span of one wing / chord); default 1.0..5.0 step 0.5",
+    )
+    b.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    b.set_defaults(func=_build)
+
+    f = sub.add_parser("fit", help="identify a model from a database CSV (our convention)")
+    f.add_argument("database", type=Path)
+    f.add_argument("-o", "--output", type=Path, required=True, help="model YAML")
+    f.add_argument("--body", default="custom")
+    f.add_argument("--aspect-ratio", type=float, default=None)
+    f.add_argument("--lasso-alpha", type=float, default=None)
+    f.add_argument("--no-refit", action="store_true", help="pure Lasso (no least-squares refit)")
+    f.add_argument(
+        "--terms",
+        type=Path,
+        default=None,
+        help="file with one basis term name per line (a subset of the basis)",
+    )
+    f.set_defaults(func=_fit)
+
+    p = sub.add_parser("plot", help="fitted surfaces against data points")
+    p.add_argument("model", type=Path)
+    p.add_argument("--data", type=Path, default=None, help="database CSV to overlay")
+    p.add_argument("--reynolds", type=float, default=None)
+    p.add_argument("-o", "--output", type=Path, required=True, help="figure (PNG)")
+    p.set_defaults(func=_plot)
+    return aero
+
+
+def run(args) -> int:
+    try:
+        return args.func(args)
+    except _BadInput as err:
+        print(f"error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="morphdrone")
+    add_parser(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(argv)
+    return run(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
