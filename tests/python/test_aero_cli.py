@@ -1,0 +1,54 @@
+"""`morphdrone aero` subcommands through cli.main: stdout results, exit code 2 on bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from morphdrone.aero.cli import main
+from morphdrone.aero.models import load_model
+
+
+def _db(path):
+    a, b, r = np.meshgrid([-6.0, -2.0, 2.0, 6.0], [-20.0, -10.0, 0.0, 10.0, 20.0], [1e5, 2e5])
+    df = pd.DataFrame({"alpha": a.ravel(), "beta": b.ravel(), "reynolds": r.ravel()})
+    ar, br = np.radians(df.alpha), np.radians(df.beta)
+    df["CD"] = 0.01 + 0.3 * np.sin(ar) ** 2
+    df["CL"] = 3.0 * np.sin(ar) * np.cos(br)
+    df["CY"] = -0.2 * np.sin(br)
+    df["Cl"] = -0.02 * np.sin(br)
+    df["Cm"] = -0.3 * np.sin(ar)
+    df["Cn"] = 0.05 * np.sin(br)
+    df.to_csv(path, index=False)
+    return df
+
+
+def test_fit_and_plot(tmp_path, capsys):
+    _db(tmp_path / "db.csv")
+    assert main(["aero", "fit", str(tmp_path / "db.csv"), "-o", str(tmp_path / "m.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert "R2" in out and "CL" in out
+    assert load_model(tmp_path / "m.yaml").fit_metrics["CL"]["r2"] > 0.9999
+    png = tmp_path / "fig.png"
+    rc = main(
+        [
+            "aero",
+            "plot",
+            str(tmp_path / "m.yaml"),
+            "--data",
+            str(tmp_path / "db.csv"),
+            "-o",
+            str(png),
+        ]
+    )
+    assert rc == 0 and png.stat().st_size > 10_000
+
+
+def test_bad_input_exit_code_2(tmp_path, capsys):
+    df = _db(tmp_path / "db.csv")
+    df.loc[4, "CL"] = np.nan
+    df.to_csv(tmp_path / "nan.csv", index=False)
+    assert main(["aero", "fit", str(tmp_path / "nan.csv"), "-o", str(tmp_path / "m.yaml")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "rows 6" in err[0]
+    assert main(["aero", "plot", str(tmp_path / "none.yaml"), "-o", str(tmp_path / "f.png")]) == 2
+    assert main(["aero", "build", "--aspect-ratio", "7", "-o", str(tmp_path)]) == 2
