@@ -115,7 +115,8 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("max_cpu_time", &SolveOptions::max_cpu_time)
       .def_readwrite("linear_solver", &SolveOptions::linear_solver)
       .def_readwrite("print_level", &SolveOptions::print_level)
-      .def_readwrite("retry", &SolveOptions::retry);
+      .def_readwrite("retry", &SolveOptions::retry)
+      .def_readwrite("ipopt", &SolveOptions::ipopt);
 
   py::class_<Trajectory> traj(m, "Trajectory");
   traj.def(py::init<>());

@@ -86,6 +86,10 @@ Transcription::Transcription(const Model& model, const Scenario& scenario, const
     bound(0, xv_.s_dot() + j, 0.0, 0.0);
     bound(0, xv_.s_ddot() + j, 0.0, 0.0);
   }
+  // rates at knot 0 enter no constraint (backward Euler uses the rates at the later knot): fix
+  // them, or the KKT matrix is singular
+  for (int j = 0; j < nj_; ++j) bound(0, xv_.tau_dot() + j, 0.0, 0.0);
+  bound(0, xv_.u_dot(), 0.0, 0.0);
   for (int i = 0; i < 3; ++i) {
     bound(0, xv_.p() + i, init.position[i], init.position[i]);
     bound(0, xv_.v() + i, init.velocity[i], init.velocity[i]);
@@ -244,6 +248,13 @@ Transcription::Transcription(const Model& model, const Scenario& scenario, const
   xprev_.resize(nxp_);
   lam_y_.resize(ny_);
   hess_values_.resize(hess_sp_.nnz());
+}
+
+std::string Transcription::describe_constraint(int i) const {
+  if (i < static_cast<int>(direct_.size()))
+    return "knot " + std::to_string(direct_[i].knot) + " output " + std::to_string(direct_[i].output);
+  const auto& c = constraint_composites_.at(i - direct_.size());
+  return "knot " + std::to_string(c.knot) + " obstacle on outputs " + std::to_string(c.outputs[0]);
 }
 
 void Transcription::add_composite(Composite c, bool is_constraint, double lower, double upper) {

@@ -2,7 +2,10 @@
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -122,68 +125,225 @@ Eigen::Vector4d quat_from_yaw_pitch(double yaw, double pitch) {
   return quat_multiply(qz, qy);
 }
 
-// Initial guess: steady flight at the initial speed along the polyline through the checkpoint
-// positions, with the lifted aerodynamic variables consistent with each knot's state and the thrust
-// and pitch trimmed at the first knot for straight flight.
+Eigen::Vector4d quat_from_rpy(double roll, double pitch, double yaw) {
+  Eigen::Vector4d qx(std::cos(roll / 2), std::sin(roll / 2), 0, 0);
+  return quat_multiply(quat_from_yaw_pitch(yaw, pitch), qx);
+}
+
+Eigen::Vector4d quat_conjugate(const Eigen::Vector4d& q) {
+  return Eigen::Vector4d(q[0], -q[1], -q[2], -q[3]);
+}
+
+// Rotation vector of a unit quaternion (the inverse of the exponential map).
+Eigen::Vector3d quat_log(Eigen::Vector4d q) {
+  if (q[0] < 0) q = -q;
+  double s = q.tail<3>().norm();
+  if (s < 1e-12) return 2.0 * q.tail<3>();
+  return 2.0 * std::atan2(s, q[0]) * q.tail<3>() / s;
+}
+
+// Cubic Hermite segment.
+Eigen::Vector3d hermite(const Eigen::Vector3d& p0, const Eigen::Vector3d& m0,
+                        const Eigen::Vector3d& p1, const Eigen::Vector3d& m1, double t) {
+  double t2 = t * t, t3 = t2 * t;
+  return (2 * t3 - 3 * t2 + 1) * p0 + (t3 - 2 * t2 + t) * m0 + (-2 * t3 + 3 * t2) * p1 +
+         (t3 - t2) * m1;
+}
+
+// Makes the lifted aerodynamic variables of every knot consistent with its state: the outputs are
+// lifted minus value, so one pass for the air velocities and one for the coefficients.
+void make_lifted_consistent(Transcription& t, std::vector<double>& x, int nj) {
+  layout::KnotVariables xv{nj};
+  layout::KnotOutputs yo{nj};
+  for (int pass = 0; pass < 2; ++pass) {
+    t.invalidate();
+    for (int k = 0; k <= t.knots(); ++k) {
+      const Eigen::VectorXd& y = t.outputs(x.data(), k);
+      double* xk = x.data() + t.variable(k, 0);
+      if (pass == 0)
+        for (int i = 0; i < 9; ++i) xk[xv.air_velocity() + i] -= y[yo.air_velocity() + i];
+      else
+        for (int i = 0; i < 18; ++i) xk[xv.aero_coefficients() + i] -= y[yo.aero_coefficients() + i];
+    }
+  }
+  t.invalidate();
+}
+
+// Initial guess: flight at the initial speed along a smooth (Hermite) curve through the checkpoint
+// positions, trimmed in pitch and thrust for straight flight, banked for each turn as in a
+// coordinated turn, with every integration constraint met exactly (velocities, angular rates and
+// accelerations by differences) and the joint torques that hold the wings. What is left for Ipopt
+// is the dynamics of the manoeuvre itself.
 std::vector<double> initial_guess(Transcription& t, const Model& model, const Scenario& sc,
                                   const Limits& limits) {
   const int N = sc.knots, nj = model.n_joints();
   layout::KnotVariables xv{nj};
   layout::KnotOutputs yo{nj};
   std::vector<double> x(t.n_variables(), 0.0);
-  // waypoints at checkpoint knots
-  std::vector<std::pair<int, Eigen::Vector3d>> way = {{0, sc.initial.position}};
+  std::vector<int> wk = {0};
+  std::vector<Eigen::Vector3d> wp = {sc.initial.position};
+  const double speed = std::max(sc.initial.velocity.norm(), 3.0);
   for (const auto& c : sc.checkpoints) {
-    Eigen::Vector3d p = c.position ? c.position->value : way.back().second;
-    if (!c.position) {
-      // no position: continue straight at the initial speed
-      double dt = 0.05;
-      p = way.back().second + sc.initial.velocity * dt * (c.knot - way.back().first);
+    Eigen::Vector3d p;
+    if (c.position) {
+      p = c.position->value;
+    } else {  // no position: continue straight at the initial speed for 0.05 s a knot
+      Eigen::Vector3d dir = wp.size() > 1 ? (wp.back() - wp[wp.size() - 2]).normalized()
+                                          : sc.initial.velocity.normalized();
+      p = wp.back() + dir * speed * 0.05 * (c.knot - wk.back());
     }
-    way.push_back({c.knot, p});
+    wk.push_back(c.knot);
+    wp.push_back(p);
   }
-  double speed = std::max(sc.initial.velocity.norm(), 3.0);
-  for (int s = 0; s < t.n_segments(); ++s) {
-    double len = (way[s + 1].second - way[s].second).norm();
-    double dt = len / (speed * (way[s + 1].first - way[s].first));
-    dt = std::min(std::max(dt, limits.time_step_min), limits.time_step_max);
-    x[t.time_step_variable(s)] = dt;
+  const int m = static_cast<int>(wp.size()) - 1;
+  // tangents per unit of segment parameter: initial velocity at the start, Catmull-Rom inside,
+  // the final velocity target (if any) at the end
+  std::vector<Eigen::Vector3d> tan(m + 1);
+  for (int i = 0; i <= m; ++i) {
+    double len_prev = i > 0 ? (wp[i] - wp[i - 1]).norm() : 0.0;
+    double len_next = i < m ? (wp[i + 1] - wp[i]).norm() : len_prev;
+    if (i == 0) {
+      tan[i] = sc.initial.velocity.normalized() * len_next;
+    } else if (i == m) {
+      const auto& c = sc.checkpoints.back();
+      Eigen::Vector3d d = (wp[i] - wp[i - 1]).normalized();
+      if (c.velocity && !c.velocity_in_body && c.velocity->value.norm() > 1e-6)
+        d = c.velocity->value.normalized();
+      tan[i] = d * len_prev;
+    } else {
+      Eigen::Vector3d d = (wp[i + 1] - wp[i - 1]).normalized();
+      tan[i] = d * 0.5 * (len_prev + len_next);
+    }
   }
-  double pitch_trim = 0.0, thrust = 0.3 * limits.thrust;
+  // positions on the curve, densely, to get arc lengths
+  std::vector<Eigen::Vector3d> curve(N + 1);
+  for (int s = 0; s < m; ++s)
+    for (int k = wk[s]; k <= wk[s + 1]; ++k)
+      curve[k] = hermite(wp[s], tan[s], wp[s + 1], tan[s + 1],
+                         double(k - wk[s]) / double(wk[s + 1] - wk[s]));
+  for (int s = 0; s < m; ++s) {
+    double len = 0.0;
+    for (int k = wk[s] + 1; k <= wk[s + 1]; ++k) len += (curve[k] - curve[k - 1]).norm();
+    double dt = len / (speed * (wk[s + 1] - wk[s]));
+    x[t.time_step_variable(s)] = std::min(std::max(dt, limits.time_step_min), limits.time_step_max);
+  }
+  auto dt_of = [&](int k) { return x[t.time_step_variable(t.segment_of(k))]; };
+  // heading, turn rate and bank along the curve
+  const double g = sc.environment.gravity;
+  std::vector<double> yaw(N + 1), climb(N + 1);
   for (int k = 0; k <= N; ++k) {
-    int s = k == 0 ? 0 : t.segment_of(k);
-    double frac = double(k - way[s].first) / double(way[s + 1].first - way[s].first);
-    frac = std::min(std::max(frac, 0.0), 1.0);
-    Eigen::Vector3d dir = way[s + 1].second - way[s].second;
-    Eigen::Vector3d pos = way[s].second + frac * dir;
-    if (dir.norm() < 1e-9) dir = Eigen::Vector3d::UnitX();
-    dir.normalize();
-    double* xk = x.data() + t.variable(k, 0);
-    for (int i = 0; i < 3; ++i) {
-      xk[xv.p() + i] = pos[i];
-      xk[xv.v() + i] = speed * dir[i];
-    }
-    Eigen::Vector4d q = quat_from_yaw_pitch(std::atan2(dir.y(), dir.x()), pitch_trim);
-    if (k == 0) q = sc.initial.quaternion;
-    for (int i = 0; i < 4; ++i) xk[xv.q() + i] = q[i];
-    xk[xv.u()] = thrust;
-    if (k == 0)
-      for (int i = 0; i < 3; ++i) {
-        xk[xv.v() + i] = sc.initial.velocity[i];
-        xk[xv.omega() + i] = sc.initial.angular_velocity[i];
-      }
+    Eigen::Vector3d d = k < N ? curve[k + 1] - curve[k] : curve[k] - curve[k - 1];
+    if (k == 0) d = sc.initial.velocity;
+    yaw[k] = std::atan2(d.y(), d.x());
+    climb[k] = std::atan2(d.z(), d.head<2>().norm());
+    if (k > 0)
+      while (yaw[k] - yaw[k - 1] > M_PI) yaw[k] -= 2 * M_PI;
+    if (k > 0)
+      while (yaw[k] - yaw[k - 1] < -M_PI) yaw[k] += 2 * M_PI;
   }
-  // lifted aerodynamic variables: y = lifted - value, so two passes make them consistent
-  for (int pass = 0; pass < 2; ++pass) {
-    t.invalidate();
-    for (int k = 0; k <= N; ++k) {
-      const Eigen::VectorXd& y = t.outputs(x.data(), k);
-      double* xk = x.data() + t.variable(k, 0);
-      if (pass == 0)
-        for (int i = 0; i < 9; ++i) xk[xv.air_velocity() + i] -= y[yo.air_velocity() + i];
-      else
-        for (int i = 0; i < 18; ++i)
-          xk[xv.aero_coefficients() + i] -= y[yo.aero_coefficients() + i];
+  // trim pitch (angle of attack of the base) and thrust for straight flight at the initial speed
+  double alpha_trim = 0.0, thrust = 0.3 * limits.thrust;
+  {
+    auto residual = [&](double a, double u) {
+      double* x0 = x.data();
+      Eigen::Vector4d q = quat_from_rpy(0.0, -a, 0.0);  // FLU: nose up is negative pitch
+      for (int i = 0; i < 3; ++i) {
+        x0[xv.p() + i] = 0.0;
+        x0[xv.v() + i] = i == 0 ? speed : 0.0;
+        x0[xv.v_dot() + i] = x0[xv.omega() + i] = x0[xv.omega_dot() + i] = 0.0;
+      }
+      for (int i = 0; i < 4; ++i) x0[xv.q() + i] = q[i];
+      x0[xv.u()] = u;
+      for (int pass = 0; pass < 2; ++pass) {
+        t.invalidate();
+        const Eigen::VectorXd& y = t.outputs(x.data(), 0);
+        if (pass == 0)
+          for (int i = 0; i < 9; ++i) x0[xv.air_velocity() + i] -= y[yo.air_velocity() + i];
+        else
+          for (int i = 0; i < 18; ++i) x0[xv.aero_coefficients() + i] -= y[yo.aero_coefficients() + i];
+      }
+      t.invalidate();
+      const Eigen::VectorXd& y = t.outputs(x.data(), 0);
+      return Eigen::Vector2d(y[0], y[2]);  // body x and z force balance
+    };
+    for (int it = 0; it < 15; ++it) {
+      Eigen::Vector2d r = residual(alpha_trim, thrust);
+      if (r.norm() < 1e-8) break;
+      const double h = 1e-6;
+      Eigen::Matrix2d J;
+      J.col(0) = (residual(alpha_trim + h, thrust) - r) / h;
+      J.col(1) = (residual(alpha_trim, thrust + h) - r) / h;
+      Eigen::Vector2d step = J.colPivHouseholderQr().solve(-r);
+      if (!step.allFinite()) break;
+      alpha_trim = std::min(std::max(alpha_trim + step[0], -0.2), 0.2);
+      thrust = std::min(std::max(thrust + step[1], 0.0), limits.thrust);
+    }
+    std::fill(x.begin(), x.begin() + t.nx(), 0.0);
+  }
+  if (std::getenv("MORPHDRONE_DEBUG"))
+    std::fprintf(stderr, "trim alpha %.4f thrust %.4f dt0 %.4f yaw1 %.4f\n", alpha_trim, thrust,
+                 x[t.time_step_variable(0)], yaw[1]);
+  // bank of a coordinated turn, rate-limited both ways so the attitude stays within the
+  // angular-rate bound
+  std::vector<double> bank(N + 1, 0.0);
+  for (int k = 1; k <= N; ++k)
+    bank[k] = std::min(std::max(-std::atan(speed * (yaw[k] - yaw[k - 1]) / dt_of(k) / g), -0.8), 0.8);
+  const double roll_rate = 0.4 * limits.angular_rate;
+  for (int k = 1; k <= N; ++k)
+    bank[k] = std::min(std::max(bank[k], bank[k - 1] - roll_rate * dt_of(k)), bank[k - 1] + roll_rate * dt_of(k));
+  for (int k = N - 1; k >= 1; --k)
+    bank[k] = std::min(std::max(bank[k], bank[k + 1] - roll_rate * dt_of(k + 1)), bank[k + 1] + roll_rate * dt_of(k + 1));
+  // states
+  Eigen::Vector3d p = sc.initial.position;
+  std::vector<Eigen::Vector4d> quats(N + 1);
+  for (int k = 0; k <= N; ++k) {
+    double* xk = x.data() + t.variable(k, 0);
+    Eigen::Vector3d v;
+    if (k == 0) {
+      v = sc.initial.velocity;
+    } else {
+      v = (curve[k] - curve[k - 1]) / dt_of(k);
+      p += dt_of(k) * v;
+    }
+    quats[k] = k == 0 ? sc.initial.quaternion : quat_from_rpy(bank[k], -(alpha_trim + climb[k]), yaw[k]);
+    if (k > 0 && quats[k].dot(quats[k - 1]) < 0) quats[k] = -quats[k];
+    for (int i = 0; i < 3; ++i) {
+      xk[xv.p() + i] = k == 0 ? sc.initial.position[i] : p[i];
+      xk[xv.v() + i] = v[i];
+    }
+    for (int i = 0; i < 4; ++i) xk[xv.q() + i] = quats[k][i];
+    xk[xv.u()] = thrust;
+    for (int j = 0; j < nj; ++j)
+      xk[xv.s() + j] = sc.initial.joint_positions.size() ? sc.initial.joint_positions[j] : 0.0;
+  }
+  for (int k = 0; k <= N; ++k) {
+    double* xk = x.data() + t.variable(k, 0);
+    Eigen::Vector3d w = k == 0 ? sc.initial.angular_velocity
+                               : Eigen::Vector3d(quat_log(quat_multiply(quats[k], quat_conjugate(quats[k - 1]))) / dt_of(k));
+    for (int i = 0; i < 3; ++i) xk[xv.omega() + i] = w[i];
+  }
+  for (int k = 1; k <= N; ++k) {
+    double* xk = x.data() + t.variable(k, 0);
+    const double* xp = x.data() + t.variable(k - 1, 0);
+    for (int i = 0; i < 3; ++i) {
+      xk[xv.v_dot() + i] = (xk[xv.v() + i] - xp[xv.v() + i]) / dt_of(k);
+      xk[xv.omega_dot() + i] = (xk[xv.omega() + i] - xp[xv.omega() + i]) / dt_of(k);
+    }
+  }
+  make_lifted_consistent(t, x, nj);
+  // joint torques that hold the wings (the joint rows of the dynamics with tau = 0)
+  for (int k = 0; k <= N; ++k) {
+    const Eigen::VectorXd& y = t.outputs(x.data(), k);
+    double* xk = x.data() + t.variable(k, 0);
+    for (int j = 0; j < nj; ++j)
+      xk[xv.tau() + j] = std::min(std::max(y[6 + j], -limits.joint_torque[j]), limits.joint_torque[j]);
+  }
+  for (int k = 1; k <= N; ++k) {
+    double* xk = x.data() + t.variable(k, 0);
+    const double* xp = x.data() + t.variable(k - 1, 0);
+    for (int j = 0; j < nj; ++j) {
+      double rate = (xk[xv.tau() + j] - xp[xv.tau() + j]) / dt_of(k);
+      xk[xv.tau_dot() + j] = std::min(std::max(rate, -limits.joint_torque_rate[j]), limits.joint_torque_rate[j]);
     }
   }
   t.invalidate();
@@ -358,6 +518,17 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     start = initial_guess(t, model, scenario, limits);
   }
 
+  if (options.print_level >= 5) {  // where the start point is infeasible, for diagnosis
+    std::vector<double> g(t.n_constraints());
+    t.constraints(start.data(), g.data());
+    std::vector<std::pair<double, int>> worst;
+    for (int i = 0; i < t.n_constraints(); ++i)
+      worst.push_back({std::max(t.g_lower()[i] - g[i], g[i] - t.g_upper()[i]), i});
+    std::sort(worst.rbegin(), worst.rend());
+    for (int i = 0; i < 8 && i < static_cast<int>(worst.size()); ++i)
+      std::fprintf(stderr, "start violation %.3e: %s\n", worst[i].first,
+                   t.describe_constraint(worst[i].second).c_str());
+  }
   Trajectory result;
   const int attempts = options.retry ? 2 : 1;
   std::vector<double> best;
@@ -374,6 +545,25 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     o.SetStringValue("mu_strategy", attempt == 0 ? "adaptive" : "monotone");
     o.SetNumericValue("bound_push", 1e-6);
     o.SetNumericValue("bound_frac", 1e-6);
+    for (const auto& [name, value] : options.ipopt) {
+      char* end = nullptr;
+      long iv = std::strtol(value.c_str(), &end, 10);
+      if (end && *end == '\0' && !value.empty()) {
+        o.SetIntegerValue(name, static_cast<int>(iv));
+        continue;
+      }
+      double dv = std::strtod(value.c_str(), &end);
+      if (end && *end == '\0' && !value.empty())
+        o.SetNumericValue(name, dv);
+      else
+        o.SetStringValue(name, value);
+    }
+    if (const char* test = std::getenv("MORPHDRONE_DERIVATIVE_TEST")) {  // developers' check
+      o.SetStringValue("derivative_test", test);
+      o.SetNumericValue("derivative_test_tol", 1e-5);
+      o.SetNumericValue("derivative_test_perturbation", 1e-7);
+      o.SetIntegerValue("max_iter", 0);
+    }
     if (app->Initialize() != Ipopt::Solve_Succeeded) {
       result.status_text = "Ipopt initialisation failed (bad option?)";
       break;

@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <array>
+#include <string>
 #include <vector>
 
 #include "morphdrone/generated.hpp"
@@ -45,6 +46,7 @@ class Transcription {
 
   // Knot outputs y_k at x (after any of the calls above with the same x).
   const Eigen::VectorXd& outputs(const double* x, int knot);
+  std::string describe_constraint(int i) const;
   void invalidate() { y_valid_ = jac_valid_ = false; }
 
  private:

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -81,6 +82,8 @@ struct SolveOptions {
   std::string linear_solver = "mumps";
   int print_level = 0;
   bool retry = true;  // a second attempt with another barrier strategy after a failure
+  // Any other Ipopt option, by name; values are parsed as integer, then number, else string.
+  std::map<std::string, std::string> ipopt;
 };
 
 // Every state and control per knot (columns are knots 0..N).

@@ -1,0 +1,317 @@
+"""Trajectory optimisation of one design through one scenario (paper section V, METHOD.md §4).
+
+``solve(design, scenario, options) -> Trajectory`` builds the design's model, turns the scenario and
+the design's limits into the C++ problem, and runs Ipopt there with exact sparse derivatives. The
+GIL is released during the solve, so several threads can solve at once.
+
+Attitudes are roll, pitch, yaw (Z-Y-X) of the base frame (x forward, y left, z up) in the world
+frame (z up), in degrees, as in ROS REP-103: positive pitch is nose DOWN.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .model import Model
+from .model.description import ModelDescription
+from .model.parameters import Environment as ModelEnvironment
+
+TRAJECTORY_FORMAT = "morphdrone-trajectory/1"
+
+
+@dataclass
+class SolveOptions:
+    """Options of one solve. `controller_weight` None takes the design's psi."""
+
+    controller_weight: float | None = None
+    tolerance: float = 1e-6
+    acceptable_tolerance: float = 1e-4
+    max_iterations: int = 1000
+    max_cpu_time: float = 60.0
+    linear_solver: str = "mumps"
+    print_level: int = 0
+    retry: bool = True
+    speed_limit: float | None = None  # None: the description's (25 m/s)
+    angular_rate_limit: float | None = None  # 1 rad/s
+    angular_acceleration_limit: float | None = None  # 10 rad/s^2
+    time_step_min: float = 1e-3
+    time_step_max: float = 0.1
+    ipopt: dict = field(default_factory=dict)  # any other Ipopt option by name
+
+    def validate(self) -> None:
+        def positive(name):
+            v = getattr(self, name)
+            if v is not None and not (np.isfinite(v) and v > 0):
+                raise ValueError(f"SolveOptions.{name} must be a finite number > 0, got {v!r}")
+
+        for name in ("tolerance", "acceptable_tolerance", "max_cpu_time", "time_step_min",
+                     "time_step_max", "speed_limit", "angular_rate_limit",
+                     "angular_acceleration_limit", "controller_weight"):  # fmt: skip
+            positive(name)
+        if not (isinstance(self.max_iterations, int) and self.max_iterations > 0):
+            raise ValueError(f"SolveOptions.max_iterations must be an int > 0, got {self.max_iterations!r}")
+        if self.time_step_min >= self.time_step_max:
+            raise ValueError("SolveOptions.time_step_min must be below time_step_max")
+        if self.linear_solver not in ("mumps", "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso"):
+            raise ValueError(
+                f"SolveOptions.linear_solver = {self.linear_solver!r}: allowed are mumps (Debian's "
+                "Ipopt) or an HSL/Pardiso solver your Ipopt was built with"
+            )
+
+
+_ARRAYS = (
+    "time", "time_steps", "joint_positions", "joint_velocities", "joint_accelerations",
+    "joint_torques", "joint_torque_rates", "position", "velocity", "acceleration", "quaternion",
+    "angular_velocity", "angular_acceleration", "thrust", "thrust_rate", "aero_angles",
+    "air_velocity", "aero_coefficients", "power", "joint_energy", "variables",
+)  # fmt: skip
+_SCALARS = (
+    "success", "status", "status_text", "iterations", "attempts", "solve_time", "objective",
+    "mission_time", "energy", "propeller_energy", "max_violation",
+)  # fmt: skip
+
+
+@dataclass
+class Trajectory:
+    """The result of one solve: success, Ipopt's status, figures, every state and control per knot
+    (columns are knots 0..N). Saved as a compressed npz (`save`, `load`)."""
+
+    success: bool
+    status: int
+    status_text: str
+    iterations: int
+    attempts: int
+    solve_time: float
+    objective: float
+    mission_time: float
+    energy: float
+    propeller_energy: float
+    max_violation: float
+    time: np.ndarray
+    time_steps: np.ndarray
+    joint_positions: np.ndarray
+    joint_velocities: np.ndarray
+    joint_accelerations: np.ndarray
+    joint_torques: np.ndarray
+    joint_torque_rates: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    quaternion: np.ndarray
+    angular_velocity: np.ndarray
+    angular_acceleration: np.ndarray
+    thrust: np.ndarray
+    thrust_rate: np.ndarray
+    aero_angles: np.ndarray
+    air_velocity: np.ndarray
+    aero_coefficients: np.ndarray
+    power: np.ndarray
+    joint_energy: np.ndarray
+    variables: np.ndarray
+    meta: dict = field(default_factory=dict)
+
+    @classmethod
+    def _from_core(cls, t, meta: dict) -> Trajectory:
+        kw = {n: getattr(t, n) for n in _SCALARS}
+        kw.update({n: np.array(getattr(t, n)) for n in _ARRAYS})
+        return cls(**kw, meta=meta)
+
+    def _to_core(self):
+        from . import _core
+
+        t = _core.Trajectory()
+        for n in _SCALARS:
+            setattr(t, n, getattr(self, n))
+        for n in _ARRAYS:
+            setattr(t, n, np.asarray(getattr(self, n)))
+        return t
+
+    def summary(self) -> dict:
+        return {
+            "success": bool(self.success),
+            "status": self.status_text,
+            "iterations": int(self.iterations),
+            "solve_time": float(self.solve_time),
+            "mission_time": float(self.mission_time),
+            "energy": float(self.energy),
+            "objective": float(self.objective),
+            "max_violation": float(self.max_violation),
+        }
+
+    def save(self, path: str | Path) -> Path:
+        path = Path(path)
+        data = {n: np.asarray(getattr(self, n)) for n in _ARRAYS}
+        data.update({n: np.asarray(getattr(self, n)) for n in _SCALARS})
+        import json
+
+        data["format"] = np.asarray(TRAJECTORY_FORMAT)
+        data["meta"] = np.asarray(json.dumps(self.meta))
+        np.savez_compressed(path, **data)
+        return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
+
+    @classmethod
+    def load(cls, path: str | Path) -> Trajectory:
+        import json
+
+        with np.load(path, allow_pickle=False) as f:
+            if "format" not in f or str(f["format"]) != TRAJECTORY_FORMAT:
+                raise ValueError(f"{path}: not a morphdrone trajectory file ({TRAJECTORY_FORMAT})")
+            kw = {n: f[n] for n in _ARRAYS}
+            for n in _SCALARS:
+                v = f[n].item()
+                kw[n] = v
+            meta = json.loads(str(f["meta"]))
+        return cls(**kw, meta=meta)
+
+
+def rpy_to_quaternion(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """(w, x, y, z) of Rz(yaw) Ry(pitch) Rx(roll), angles in radians."""
+    cr, sr = np.cos(roll / 2), np.sin(roll / 2)
+    cp, sp = np.cos(pitch / 2), np.sin(pitch / 2)
+    cy, sy = np.cos(yaw / 2), np.sin(yaw / 2)
+    return np.array([
+        cr * cp * cy + sr * sp * sy,
+        sr * cp * cy - cr * sp * sy,
+        cr * sp * cy + sr * cp * sy,
+        cr * cp * sy - sr * sp * cy,
+    ])  # fmt: skip
+
+
+def limits_of(desc: ModelDescription, options: SolveOptions):
+    from . import _core
+
+    lim = _core.Limits()
+    joints = desc.joints
+    lim.joint_position_lower = np.array([j.position_limits[0] for j in joints])
+    lim.joint_position_upper = np.array([j.position_limits[1] for j in joints])
+    lim.joint_velocity = np.array([j.servomotor.speed_limit for j in joints])
+    lim.joint_acceleration = np.array([j.acceleration_limit for j in joints])
+    lim.joint_torque = np.array([j.servomotor.torque_limit for j in joints])
+    lim.joint_torque_rate = np.array(
+        [j.torque_rate_limit or 2.0 * j.servomotor.torque_limit for j in joints]
+    )
+    lim.thrust = desc.propulsion.thrust_limit
+    lim.thrust_rate = desc.propulsion.thrust_rate_limit or 2.0 * desc.propulsion.thrust_limit
+    lim.alpha = np.radians([b.alpha_limits for b in desc.aero_bodies])
+    lim.beta = np.radians([b.beta_limits for b in desc.aero_bodies])
+    lim.speed = options.speed_limit or desc.speed_limit
+    lim.angular_rate = options.angular_rate_limit or desc.angular_rate_limit
+    lim.angular_acceleration = options.angular_acceleration_limit or desc.angular_acceleration_limit
+    lim.time_step_min = options.time_step_min
+    lim.time_step_max = options.time_step_max
+    return lim
+
+
+def _target(t, scale: float = 1.0):
+    from . import _core
+
+    out = _core.Target()
+    out.value = np.asarray(t.value, dtype=float) * scale
+    if t.tolerance is not None:
+        out.hard = True
+        out.tolerance = np.asarray(t.tolerance, dtype=float) * scale
+    else:
+        out.hard = False
+        out.weight = float(t.weight)
+    return out
+
+
+def core_scenario(scenario):
+    """The C++ problem's scenario from a `morphdrone.scenarios.Scenario`."""
+    from . import _core
+    from .scenarios import Cylinder, HalfSpace, Sphere
+
+    scenario.validate()
+    s = _core.Scenario()
+    s.name = scenario.name
+    s.knots = int(scenario.knots)
+    init = _core.InitialState()
+    init.position = np.asarray(scenario.initial.position, dtype=float)
+    init.quaternion = rpy_to_quaternion(*np.radians(scenario.initial.attitude_deg))
+    init.velocity = np.asarray(scenario.initial.velocity, dtype=float)
+    init.angular_velocity = np.asarray(scenario.initial.angular_velocity, dtype=float)
+    if scenario.initial.joint_positions is not None:
+        init.joint_positions = np.asarray(scenario.initial.joint_positions, dtype=float)
+    s.initial = init
+    cps = []
+    for c in scenario.checkpoints:
+        cp = _core.Checkpoint()
+        cp.knot = int(c.knot)
+        if c.position is not None:
+            cp.position = _target(c.position)
+        if c.velocity is not None:
+            cp.velocity = _target(c.velocity)
+            cp.velocity_in_body = c.velocity_frame == "body"
+        if c.orientation is not None:
+            cp.orientation = _target(c.orientation, np.pi / 180)
+        if c.angular_velocity is not None:
+            cp.angular_velocity = _target(c.angular_velocity)
+        cps.append(cp)
+    s.checkpoints = cps
+    obs = []
+    for o in scenario.obstacles:
+        ob = _core.Obstacle()
+        if isinstance(o, Sphere):
+            ob.kind = _core.Obstacle.Kind.Sphere
+            ob.center = np.asarray(o.center, dtype=float)
+            ob.radius = float(o.radius)
+        elif isinstance(o, Cylinder):
+            ob.kind = _core.Obstacle.Kind.Cylinder
+            ob.center = np.array([o.center[0], o.center[1], 0.0])
+            ob.radius = float(o.radius)
+        elif isinstance(o, HalfSpace):
+            ob.kind = _core.Obstacle.Kind.HalfSpace
+            ob.normal = np.asarray(o.normal, dtype=float)
+            ob.offset = float(o.offset)
+        else:
+            raise TypeError(f"unknown obstacle type {type(o).__name__}")
+        obs.append(ob)
+    s.obstacles = obs
+    env = _core.Environment()
+    env.gravity = float(scenario.environment.gravity)
+    env.wind = np.asarray(scenario.environment.wind, dtype=float)
+    env.air_density = float(scenario.environment.air_density)
+    env.air_viscosity = float(scenario.environment.air_viscosity)
+    s.environment = env
+    return s
+
+
+def solve(design, scenario, options: SolveOptions | None = None,
+          warm_start: Trajectory | None = None, model: Model | None = None) -> Trajectory:
+    """Fly `design` (a Design or a ModelDescription) through `scenario` (a Scenario or a built-in
+    name). A solver failure is a result with success False, never an exception; bad input raises
+    ValueError naming the field."""
+    from . import _core
+    from .scenarios import load_scenario
+
+    options = options or SolveOptions()
+    options.validate()
+    if isinstance(scenario, str):
+        scenario = load_scenario(scenario)
+    if model is None:
+        env = scenario.environment
+        model = Model(design, ModelEnvironment(env.gravity, tuple(env.wind), env.air_density,
+                                               env.air_viscosity))  # fmt: skip
+    desc = model.description
+    opts = _core.SolveOptions()
+    psi = options.controller_weight or desc.controller_weight
+    opts.controller_weight = float(psi)
+    opts.tolerance = options.tolerance
+    opts.acceptable_tolerance = options.acceptable_tolerance
+    opts.max_iterations = options.max_iterations
+    opts.max_cpu_time = options.max_cpu_time
+    opts.linear_solver = options.linear_solver
+    opts.print_level = options.print_level
+    opts.retry = options.retry
+    opts.ipopt = {str(k): str(v) for k, v in options.ipopt.items()}
+    core_sc = core_scenario(scenario)
+    lim = limits_of(desc, options)
+    ws = warm_start._to_core() if warm_start is not None else None
+    result = _core.solve(model.core, core_sc, lim, opts, ws)
+    meta = {"design": desc.name, "scenario": scenario.name, "controller_weight": psi,
+            "joints_per_wing": desc.joints_per_wing}  # fmt: skip
+    return Trajectory._from_core(result, meta)
