@@ -1,5 +1,7 @@
 // Python bindings of the C++ core: the same names as in C++ (morphdrone::X -> morphdrone._core.X).
 #include <pybind11/eigen.h>
+#include <algorithm>
+#include <chrono>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
@@ -191,6 +193,35 @@ PYBIND11_MODULE(_core, m) {
                             const Eigen::VectorXd& p, const Eigen::VectorXd& lam) {
     return knot_call(n, 2, x, xp, dt, p, lam);
   }, "Lower triangle of the Hessian of lambda . y with respect to z = [x, x_prev, dt].");
+
+  m.def(
+      "benchmark_knot",
+      [](int n, const Eigen::VectorXd& x, const Eigen::VectorXd& xp, double dt,
+         const Eigen::VectorXd& p, const Eigen::VectorXd& lam, int repeats) {
+        // median wall time of one evaluation of the knot function, its Jacobian and Hessian, with
+        // the buffers the optimiser uses (no Python in the timed loop)
+        const auto& v = variant_functions(n);
+        py::dict out;
+        for (auto [name, f] : {std::pair{"value", v.knot}, {"jacobian", v.knot_jac},
+                               {"hessian", v.knot_hess}}) {
+          Evaluator e(*f);
+          std::vector<double> res(e.sparsity_out(0).nnz());
+          std::vector<const double*> in = {x.data(), xp.data(), &dt, p.data()};
+          if (f == v.knot_hess) in.push_back(lam.data());
+          std::vector<double> times;
+          for (int r = 0; r < repeats; ++r) {
+            auto t0 = std::chrono::steady_clock::now();
+            for (int i = 0; i < 100; ++i) e(in, {res.data()});
+            times.push_back(
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 100);
+          }
+          std::sort(times.begin(), times.end());
+          out[name] = times[times.size() / 2];
+        }
+        return out;
+      },
+      py::arg("joints_per_wing"), py::arg("x"), py::arg("x_prev"), py::arg("dt"), py::arg("params"),
+      py::arg("lam"), py::arg("repeats") = 21);
 
   m.def("validate", &validate, py::arg("model"), py::arg("scenario"), py::arg("limits"));
   m.def(

@@ -56,11 +56,12 @@ class Transcription {
   // g = phi(y_k[outputs]) with phi quadratic in three outputs: sphere |c-o|^2 - r^2, cylinder
   // (horizontal distance)^2 - r^2, half-space n.c - d, soft target w |y - t|^2.
   struct Composite {
-    int knot;
-    std::array<int, 3> outputs;
-    Eigen::Vector3d center, weights;  // phi = sum_m weights_m (y_m - center_m)^2 + linear.y + c0
-    Eigen::Vector3d linear;
-    double constant;
+    int knot = 0;
+    std::array<int, 3> outputs{};
+    // phi = sum_m weights_m (y_m - center_m)^2 + linear . y + constant
+    Eigen::Vector3d center = Eigen::Vector3d::Zero(), weights = Eigen::Vector3d::Zero();
+    Eigen::Vector3d linear = Eigen::Vector3d::Zero();
+    double constant = 0.0;
     std::vector<int> columns;                  // NLP variables touched (union of the rows)
     std::array<std::vector<int>, 3> row_slot;  // per output row: index into columns of each nz
     std::vector<int> jac_slot;                 // constraint composites: first Jacobian entry

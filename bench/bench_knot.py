@@ -1,0 +1,49 @@
+"""Benchmark: one evaluation of the optimiser's per-knot function, its sparse Jacobian and its
+Lagrangian Hessian, for each joint count (medians of 21 runs of 100 calls, timed in C++).
+
+    python bench/bench_knot.py
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from morphdrone import _core
+from morphdrone.design import Design, JointSpec, WingGeometry
+from morphdrone.model import Model
+from morphdrone.model.knot import knot_variable_sizes, output_sizes, previous_variable_sizes
+
+CHAINS = {0: (), 1: ("twist",), 2: ("sweep", "twist"), 3: ("dihedral", "sweep", "twist")}
+
+
+def point(nj: int, rng):
+    parts = {n: rng.normal(scale=0.1, size=s) for n, s in knot_variable_sizes(nj)}
+    parts["v"] = np.array([10.0, 0.2, -0.1])
+    parts["q"] = np.array([1.0, 0.0, 0.02, 0.0]) / np.linalg.norm([1.0, 0.0, 0.02, 0.0])
+    parts["air_velocity"] = np.tile([11.0, 0.2, 0.5], 3)
+    parts["u"] = np.array([1.5])
+    x = np.concatenate([parts[n] for n, _ in knot_variable_sizes(nj)])
+    xp = np.concatenate([parts[n] for n, _ in previous_variable_sizes(nj)])
+    return x, xp
+
+
+def main() -> None:
+    rng = np.random.default_rng(0)
+    print("joints/wing | value [us] | Jacobian [us] | Hessian [us] | sum x 91 knots [ms]")
+    for n, chain in CHAINS.items():
+        design = Design(
+            wing=WingGeometry(chord=0.2, aspect_ratio=4.5, x=-0.3),
+            joints=tuple(JointSpec(k, "XC330-M181-T") for k in chain),
+            propulsion_unit="T-LF40 2450kv T-5150R propeller",
+        )
+        model = Model(design)
+        x, xp = point(2 * n, rng)
+        lam = rng.normal(size=sum(s for _, s in output_sizes(2 * n)))
+        t = _core.benchmark_knot(n, x, xp, 0.05, model.parameters, lam)
+        total = (t["value"] + t["jacobian"] + t["hessian"]) * 91 * 1e3
+        print(f"{n:11d} | {t['value'] * 1e6:10.2f} | {t['jacobian'] * 1e6:13.2f} | "
+              f"{t['hessian'] * 1e6:12.2f} | {total:.2f}")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,139 @@
+"""The trajectory optimiser: bad input is refused before any solve, simple missions solve, and
+the solution satisfies what it claims (bounds, checkpoints, discretised dynamics, energy)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from morphdrone.design import load_example
+from morphdrone.scenarios import Checkpoint, InitialState, Scenario, Sphere, Target
+from morphdrone.solver import SolveOptions, Trajectory, core_scenario, solve
+
+DESIGN = "sweep_twist"
+MISSION = "validation:d=30,gamma=10,r=0,v=10,pitch=0"
+
+
+@pytest.fixture(scope="module")
+def solved():
+    design = load_example(DESIGN)
+    return design, solve(design, MISSION, SolveOptions(max_cpu_time=60))
+
+
+def test_mission_solves_to_tolerance(solved):
+    _, tr = solved
+    assert tr.success, tr.status_text
+    assert tr.status_text == "Solve_Succeeded"  # Ipopt's tolerance, not the acceptable level
+    assert tr.max_violation < 1e-6
+
+
+def test_checkpoints_and_bounds_hold(solved):
+    design, tr = solved
+    N = tr.position.shape[1] - 1
+    apex = np.array([30 * np.cos(np.radians(10)), 30 * np.sin(np.radians(10)), 0.0])
+    assert np.all(np.abs(tr.position[:, N // 2] - apex) <= 0.1 + 1e-6)
+    assert np.all(np.abs(tr.position[:, N] - [60 * np.cos(np.radians(10)), 0, 0]) <= 0.1 + 1e-6)
+    desc = design.to_description()
+    for j, joint in enumerate(desc.joints):
+        assert np.all(np.abs(tr.joint_positions[j]) <= joint.position_limits[1] + 1e-6)
+        assert np.all(np.abs(tr.joint_torques[j]) <= joint.servomotor.torque_limit + 1e-6)
+    assert np.all(tr.thrust >= -1e-6) and np.all(tr.thrust <= desc.propulsion.thrust_limit + 1e-6)
+    assert np.all(np.linalg.norm(tr.angular_velocity, axis=0) <= 1.0 + 1e-6)
+    assert np.all(np.abs(np.degrees(tr.aero_angles[0::2, 1:])) <= 12 + 1e-4)
+
+
+def test_discretised_dynamics_and_energy(solved):
+    _, tr = solved
+    dt = tr.time_steps[1:]
+    # backward Euler on positions and velocities
+    np.testing.assert_allclose(tr.position[:, 1:], tr.position[:, :-1] + dt * tr.velocity[:, 1:],
+                               atol=1e-6)  # fmt: skip
+    np.testing.assert_allclose(tr.velocity[:, 1:],
+                               tr.velocity[:, :-1] + dt * tr.acceleration[:, 1:], atol=1e-6)
+    # unit quaternions are kept by the exponential map
+    np.testing.assert_allclose(np.linalg.norm(tr.quaternion, axis=0), 1.0, atol=1e-6)
+    # energy recomputed from the power samples equals the reported energy
+    energy = np.sum(tr.power[:, 1:] * dt)
+    assert energy == pytest.approx(tr.energy, rel=1e-9)
+    assert tr.mission_time == pytest.approx(np.sum(dt), rel=1e-12)
+
+
+def test_trajectory_file_round_trip(solved, tmp_path):
+    _, tr = solved
+    path = tr.save(tmp_path / "t.npz")
+    back = Trajectory.load(path)
+    assert back.summary() == tr.summary()
+    np.testing.assert_array_equal(back.variables, tr.variables)
+    (tmp_path / "bad.npz").write_bytes(b"not a trajectory")
+    with pytest.raises(Exception):
+        Trajectory.load(tmp_path / "bad.npz")
+
+
+def test_warm_start_from_own_solution_converges_fast(solved):
+    design, tr = solved
+    again = solve(design, MISSION, SolveOptions(max_cpu_time=60), warm_start=tr)
+    assert again.success
+    assert again.iterations <= tr.iterations
+
+
+def straight(knots=20, **initial):
+    return Scenario(
+        name="straight",
+        knots=knots,
+        initial=InitialState(velocity=np.array([10.0, 0, 0]), **initial),
+        checkpoints=(Checkpoint(knot=knots, position=Target(np.array([10.0, 0, 0]), tolerance=1.0)),),
+    )
+
+
+def test_bad_inputs_are_refused_before_solving():
+    from morphdrone import _core
+
+    design = load_example(DESIGN)
+    with pytest.raises(ValueError, match="max_iterations"):
+        solve(design, straight(), SolveOptions(max_iterations=0))
+    with pytest.raises(ValueError, match="linear_solver"):
+        solve(design, straight(), SolveOptions(linear_solver="magic"))
+    # an obstacle around the start point: the C++ check names the obstacle
+    sc = core_scenario(straight())
+    ob = _core.Obstacle()
+    ob.kind = _core.Obstacle.Kind.Sphere
+    ob.center = np.zeros(3)
+    ob.radius = 1.0
+    sc.obstacles = [ob]
+    from morphdrone.model import Model
+    from morphdrone.solver import limits_of
+
+    model = Model(design)
+    lim = limits_of(model.description, SolveOptions())
+    with pytest.raises(ValueError, match=r"obstacles\[0\].*initial position"):
+        _core.validate(model.core, sc, lim)
+    sc = core_scenario(straight())
+    sc.initial.velocity = np.array([np.nan, 0, 0])
+    with pytest.raises(ValueError, match="initial.velocity"):
+        _core.validate(model.core, sc, lim)
+    sc = core_scenario(straight())
+    cp = sc.checkpoints[0]
+    cp.knot = 99
+    sc.checkpoints = [cp]
+    with pytest.raises(ValueError, match=r"checkpoints\[0\].knot"):
+        _core.validate(model.core, sc, lim)
+    with pytest.raises(ValueError):
+        Scenario(name="x", knots=10, checkpoints=())  # empty scenario
+
+
+def test_start_inside_sphere_is_refused_by_the_scenario():
+    with pytest.raises(ValueError, match="obstacle"):
+        Scenario(
+            name="x", knots=10, initial=InitialState(velocity=np.array([10.0, 0, 0])),
+            checkpoints=(Checkpoint(knot=10, position=Target(np.array([10.0, 0, 0]), tolerance=1.0)),),
+            obstacles=(Sphere(np.zeros(3), 2.0),),
+        )  # fmt: skip
+
+
+def test_solver_failure_is_a_result_not_a_crash():
+    design = load_example(DESIGN)
+    # one iteration cannot converge: the result says so
+    tr = solve(design, straight(), SolveOptions(max_iterations=1, retry=False))
+    assert not tr.success
+    assert tr.status_text == "Maximum_Iterations_Exceeded"
+    assert tr.position.shape == (3, 21)
