@@ -7,7 +7,6 @@ Lagrangian Hessian, for each joint count (medians of 21 runs of 100 calls, timed
 from __future__ import annotations
 
 import numpy as np
-
 from morphdrone import _core
 from morphdrone.design import Design, JointSpec, WingGeometry
 from morphdrone.model import Model

@@ -10,7 +10,6 @@ frame (z up), in degrees, as in ROS REP-103: positive pitch is nose DOWN.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -53,7 +52,9 @@ class SolveOptions:
                      "angular_acceleration_limit", "controller_weight"):  # fmt: skip
             positive(name)
         if not (isinstance(self.max_iterations, int) and self.max_iterations > 0):
-            raise ValueError(f"SolveOptions.max_iterations must be an int > 0, got {self.max_iterations!r}")
+            raise ValueError(
+                f"SolveOptions.max_iterations must be an int > 0, got {self.max_iterations!r}"
+            )
         if self.time_step_min >= self.time_step_max:
             raise ValueError("SolveOptions.time_step_min must be below time_step_max")
         if self.linear_solver not in ("mumps", "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso"):
@@ -280,8 +281,13 @@ def core_scenario(scenario):
     return s
 
 
-def solve(design, scenario, options: SolveOptions | None = None,
-          warm_start: Trajectory | None = None, model: Model | None = None) -> Trajectory:
+def solve(
+    design,
+    scenario,
+    options: SolveOptions | None = None,
+    warm_start: Trajectory | None = None,
+    model: Model | None = None,
+) -> Trajectory:
     """Fly `design` (a Design or a ModelDescription) through `scenario` (a Scenario or a built-in
     name). A solver failure is a result with success False, never an exception; bad input raises
     ValueError naming the field."""

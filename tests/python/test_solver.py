@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from morphdrone.design import load_example
 from morphdrone.scenarios import Checkpoint, InitialState, Scenario, Sphere, Target
 from morphdrone.solver import SolveOptions, Trajectory, core_scenario, solve
@@ -48,8 +47,9 @@ def test_discretised_dynamics_and_energy(solved):
     # backward Euler on positions and velocities
     np.testing.assert_allclose(tr.position[:, 1:], tr.position[:, :-1] + dt * tr.velocity[:, 1:],
                                atol=1e-6)  # fmt: skip
-    np.testing.assert_allclose(tr.velocity[:, 1:],
-                               tr.velocity[:, :-1] + dt * tr.acceleration[:, 1:], atol=1e-6)
+    np.testing.assert_allclose(
+        tr.velocity[:, 1:], tr.velocity[:, :-1] + dt * tr.acceleration[:, 1:], atol=1e-6
+    )
     # unit quaternions are kept by the exponential map
     np.testing.assert_allclose(np.linalg.norm(tr.quaternion, axis=0), 1.0, atol=1e-6)
     # energy recomputed from the power samples equals the reported energy
@@ -65,7 +65,7 @@ def test_trajectory_file_round_trip(solved, tmp_path):
     assert back.summary() == tr.summary()
     np.testing.assert_array_equal(back.variables, tr.variables)
     (tmp_path / "bad.npz").write_bytes(b"not a trajectory")
-    with pytest.raises(Exception):
+    with pytest.raises((ValueError, OSError)):
         Trajectory.load(tmp_path / "bad.npz")
 
 
@@ -81,7 +81,9 @@ def straight(knots=20, **initial):
         name="straight",
         knots=knots,
         initial=InitialState(velocity=np.array([10.0, 0, 0]), **initial),
-        checkpoints=(Checkpoint(knot=knots, position=Target(np.array([10.0, 0, 0]), tolerance=1.0)),),
+        checkpoints=(
+            Checkpoint(knot=knots, position=Target(np.array([10.0, 0, 0]), tolerance=1.0)),
+        ),
     )
 
 

@@ -50,7 +50,7 @@ def model_functions(model: SymbolicModel) -> list[ca.Function]:
     vs, ws, _ = model.link_velocities(s, v, w, s_dot)
     jac_rows = []
     links = [*model.aero_links, 0]
-    for fi, (Rf, pf) in enumerate(frames):
+    for fi, (_, pf) in enumerate(frames):
         li = links[fi]
         r_local = Rs[li].T @ (pf - ps[li])
         v_world = Rs[li] @ (vs[li] + ca.cross(ws[li], r_local))

@@ -157,7 +157,10 @@ def pack(description: ModelDescription, environment: Environment | None = None) 
         put(p + ".area", body.area)
         put(p + ".chord", body.chord)
         put(p + ".span", body.span)
-        put(p + ".coefficients", np.asarray(body.model.coefficients, dtype=float).reshape(6, N_BASIS))
+        put(
+            p + ".coefficients",
+            np.asarray(body.model.coefficients, dtype=float).reshape(6, N_BASIS),
+        )
     prop = description.propulsion
     rot, tr = _placement_entries(prop.frame)
     put("propeller.rotation", rot)
@@ -165,7 +168,9 @@ def pack(description: ModelDescription, environment: Environment | None = None) 
     put("propeller.power", prop.power_coefficients)
     put("propeller.torque_ratio", prop.torque_thrust_ratio)
     points = [np.asarray(description.base_collision_points, dtype=float).reshape(-1, 3)]
-    points += [np.asarray(w.collision_points, dtype=float).reshape(-1, 3) for w in description.wings]
+    points += [
+        np.asarray(w.collision_points, dtype=float).reshape(-1, 3) for w in description.wings
+    ]
     for pts in points:
         if pts.shape[0] != N_COLLISION_POINTS_PER_BODY:
             raise ValueError(

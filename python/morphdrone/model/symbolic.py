@@ -185,7 +185,11 @@ class SymbolicModel:
             moments[link.parent] = (
                 moments[link.parent] + Rj[i] @ moments[i] + ca.cross(link.translation, fR)
             )
-        return ca.vertcat(forces[0], moments[0], *taus) if self.nj else ca.vertcat(forces[0], moments[0])
+        return (
+            ca.vertcat(forces[0], moments[0], *taus)
+            if self.nj
+            else ca.vertcat(forces[0], moments[0])
+        )
 
     def friction(self, s_dot):
         return ca.vertcat(
