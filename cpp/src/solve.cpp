@@ -152,12 +152,13 @@ Eigen::Vector3d hermite(const Eigen::Vector3d& p0, const Eigen::Vector3d& m0,
 
 // Makes the lifted aerodynamic variables of every knot consistent with its state: the outputs are
 // lifted minus value, so one pass for the air velocities and one for the coefficients.
-void make_lifted_consistent(Transcription& t, std::vector<double>& x, int nj) {
+void make_lifted_consistent(Transcription& t, std::vector<double>& x, int nj, int first,
+                            int last) {
   layout::KnotVariables xv{nj};
   layout::KnotOutputs yo{nj};
   for (int pass = 0; pass < 2; ++pass) {
     t.invalidate();
-    for (int k = 0; k <= t.knots(); ++k) {
+    for (int k = first; k <= last; ++k) {
       const Eigen::VectorXd& y = t.outputs(x.data(), k);
       double* xk = x.data() + t.variable(k, 0);
       if (pass == 0)
@@ -178,7 +179,6 @@ std::vector<double> initial_guess(Transcription& t, const Model& model, const Sc
                                   const Limits& limits) {
   const int N = sc.knots, nj = model.n_joints();
   layout::KnotVariables xv{nj};
-  layout::KnotOutputs yo{nj};
   std::vector<double> x(t.n_variables(), 0.0);
   std::vector<int> wk = {0};
   std::vector<Eigen::Vector3d> wp = {sc.initial.position};
@@ -254,15 +254,7 @@ std::vector<double> initial_guess(Transcription& t, const Model& model, const Sc
       }
       for (int i = 0; i < 4; ++i) x0[xv.q() + i] = q[i];
       x0[xv.u()] = u;
-      for (int pass = 0; pass < 2; ++pass) {
-        t.invalidate();
-        const Eigen::VectorXd& y = t.outputs(x.data(), 0);
-        if (pass == 0)
-          for (int i = 0; i < 9; ++i) x0[xv.air_velocity() + i] -= y[yo.air_velocity() + i];
-        else
-          for (int i = 0; i < 18; ++i) x0[xv.aero_coefficients() + i] -= y[yo.aero_coefficients() + i];
-      }
-      t.invalidate();
+      make_lifted_consistent(t, x, nj, 0, 0);
       const Eigen::VectorXd& y = t.outputs(x.data(), 0);
       return Eigen::Vector2d(y[0], y[2]);  // body x and z force balance
     };
@@ -330,7 +322,7 @@ std::vector<double> initial_guess(Transcription& t, const Model& model, const Sc
       xk[xv.omega_dot() + i] = (xk[xv.omega() + i] - xp[xv.omega() + i]) / dt_of(k);
     }
   }
-  make_lifted_consistent(t, x, nj);
+  make_lifted_consistent(t, x, nj, 0, N);
   // joint torques that hold the wings (the joint rows of the dynamics with tau = 0)
   for (int k = 0; k <= N; ++k) {
     const Eigen::VectorXd& y = t.outputs(x.data(), k);
