@@ -26,8 +26,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..aero.basis import N_BASIS  # noqa: F401  (size of the aerodynamic product basis)
+
 AERO_COEFFICIENTS = ("CD", "CL", "CY", "Cl", "Cm", "Cn")
-N_BASIS = 56  # size of the product basis in morphdrone.aero.basis
 
 
 @dataclass
