@@ -42,10 +42,72 @@ def _fly(args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     path = trajectory.save(out / "trajectory.npz")
+    # The inputs beside the result, so `morphdrone report` can redraw the drone and the mission.
+    design.to_yaml(out / "design.yaml")
+    (out / "scenario.yaml").write_text(scenario.to_yaml())
     summary = {"design": design.name, "scenario": scenario.name, **trajectory.summary(),
                "trajectory": str(path)}  # fmt: skip
+    if not args.no_plots:
+        from .reports.plots import write_mission_plots
+
+        plots = write_mission_plots(trajectory, scenario, design, out)
+        summary["plots"] = {k: str(v) for k, v in plots.items()}
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))
     print(json.dumps(summary, indent=2))
     return 0 if trajectory.success else EXIT_FAILED
+
+
+def _validate(args) -> int:
+    from . import validate as v
+    from .scenarios import load_scenario, validation_sweep
+
+    if args.workers < 1:
+        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    if args.limit is not None and args.limit < 1:
+        raise ValueError(f"--limit must be >= 1, got {args.limit}")
+    designs = {}
+    for text in args.designs:
+        d = _load_design(text)
+        designs.setdefault(d.design_id(), d)  # the same drone twice is one set of tasks
+    names = args.scenarios if args.scenarios else validation_sweep(args.sweep or "paper")
+    scenarios = [load_scenario(n) for n in names]  # every name checked before any solve
+    if args.limit is not None:
+        scenarios = scenarios[: args.limit]
+    solve = {"max_iterations": args.max_iterations, "max_cpu_time": args.max_cpu_time}
+    out = Path(args.out)
+    where = args.scheduler or f"{args.workers} local processes"
+    v.log(f"validate: {len(designs)} design(s) x {len(scenarios)} scenarios on {where} -> {out}")
+    try:
+        summary, store, options = v.run_validation(
+            list(designs.values()), scenarios, out, workers=args.workers,
+            scheduler=args.scheduler, solve=solve, trajectories=not args.no_trajectories,
+            progress=not args.no_progress,
+        )  # fmt: skip
+    except KeyboardInterrupt:
+        v.log(f"interrupted: results so far are in {out / v.STORE_NAME}; rerun to resume")
+        return 130
+    v.log(f"validate: {summary.done} solved now, {summary.skipped} already stored, "
+          f"{summary.failed} failed, {summary.errors} errors, {summary.wall_time:.1f} s "
+          f"({summary.backend or 'nothing to do'})")  # fmt: skip
+    keys = [(i, s.scenario_id()) for i in designs for s in scenarios]
+    rows = v.summarize(store, v.options_hash(options), keys)
+    boxes = v.write_boxes(rows, out / v.BOXES_NAME)
+    (out / "summary.json").write_text(json.dumps(v.summary_dicts(rows), indent=2))
+    print(v.format_table(rows))
+    print(f"box plots: {boxes}")
+    print(f"store: {out / v.STORE_NAME}")
+    # Solver failures are data (the paper had ~1/3); only broken tasks (exceptions, dead
+    # workers) make the exit status 1.
+    return EXIT_FAILED if summary.errors else 0
+
+
+def _report(args) -> int:
+    from .reports.html import write_report
+
+    path = write_report(args.run_dir, out=args.output, mission=args.mission,
+                        design=args.design)  # fmt: skip
+    print(path)
+    return 0
 
 
 def _list(args) -> int:
@@ -70,7 +132,39 @@ def build_parser() -> argparse.ArgumentParser:
     fly.add_argument("--max-iterations", type=int, default=1000)
     fly.add_argument("--max-cpu-time", type=float, default=60.0, help="seconds per attempt")
     fly.add_argument("--print-level", type=int, default=0, help="Ipopt's print level (0-12)")
+    fly.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     fly.set_defaults(func=_fly)
+    val = sub.add_parser("validate", help="fly designs across the validation scenarios (a sweep)")
+    val.add_argument("designs", nargs="+", metavar="DESIGN",
+                     help="design YAMLs, published-family URDFs or shipped examples")  # fmt: skip
+    group = val.add_mutually_exclusive_group()
+    group.add_argument("--sweep", choices=["paper"], help="scenario grid (default: paper, 972)")
+    group.add_argument("--scenarios", nargs="+", metavar="NAME",
+                       help="scenario names or YAML files instead of a grid")  # fmt: skip
+    val.add_argument("--limit", type=int, help="only the first N scenarios (a quick look)")
+    val.add_argument("--workers", type=int, default=2, help="local worker processes")
+    val.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="Dask scheduler address (tcp://host:8786) instead of local processes",
+    )
+    val.add_argument("--out", default="results/validate", help="run folder (store, figures)")
+    val.add_argument("--max-iterations", type=int, default=1000)
+    val.add_argument("--max-cpu-time", type=float, default=60.0, help="seconds per attempt")
+    val.add_argument("--no-trajectories", action="store_true",
+                     help="store figures only, no trajectory files")  # fmt: skip
+    val.add_argument("--no-progress", action="store_true", help="no progress bar")
+    val.set_defaults(func=_validate)
+    rep = sub.add_parser("report", help="write a self-contained HTML report of a run folder")
+    rep.add_argument("run_dir", help="a folder written by `fly` or `validate`")
+    rep.add_argument("-o", "--output", help="HTML file (default: RUN_DIR/report.html)")
+    rep.add_argument(
+        "--mission",
+        metavar="SCENARIO",
+        help="scenario name of the mission shown in 3D (validate folders)",
+    )
+    rep.add_argument("--design", help="design name or id of that mission (validate folders)")
+    rep.set_defaults(func=_report)
     lst = sub.add_parser("list", help="list the shipped example designs and built-in scenarios")
     lst.set_defaults(func=_list)
     aero_cli.add_parser(sub)
