@@ -1,0 +1,290 @@
+"""Run files of the co-design: search settings, scenarios, solver options and the design space.
+
+    population: 24              # a multiple of 4 (selTournamentDCD takes the whole population)
+    generations: 6              # offspring generations after the initial population
+    crossover_probability: 0.9  # per pair, single point at a gene-group boundary
+    mutation_probability: 1/15  # per gene, uniform over the gene's values
+    seed: 1
+    scenarios: [slalom:v=8,pitch=0, ...]   # built-in names or scenario YAML files
+    solver: {max_cpu_time: 60}             # any SolveOptions field
+    warm_start: true            # start a child's solve from a parent's trajectory
+    failure_value: 1.0e6        # energy and time of a failed scenario
+    evaluator: solver           # or surrogate (closed form, for tests and benchmarks)
+    design_space: {...}         # see morphdrone.codesign.space.DesignSpace.from_dict
+
+Presets (`preset_names()`): `paper` (METHOD section 6) and `quick`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from dataclasses import dataclass, field
+from fractions import Fraction
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from morphdrone.scenarios import Scenario, ScenarioError, load_scenario
+from morphdrone.solver import SolveOptions
+
+from .space import CodesignError, DesignSpace
+
+EVALUATORS = ("solver", "surrogate")
+_KEYS = {
+    "population",
+    "generations",
+    "crossover_probability",
+    "mutation_probability",
+    "seed",
+    "scenarios",
+    "solver",
+    "warm_start",
+    "failure_value",
+    "evaluator",
+    "evaluator_delay",
+    "hypervolume_reference",
+    "design_space",
+    "name",
+    "preset",
+}
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """Everything that determines a co-design run's result (workers and scheduler do not)."""
+
+    population: int = 24
+    generations: int = 6
+    crossover_probability: float = 0.9
+    mutation_probability: float | None = None  # per gene; None = 1 / number of genes
+    seed: int = 1
+    scenarios: tuple[str, ...] = ()
+    solver: dict[str, Any] = field(default_factory=dict)
+    warm_start: bool = True
+    failure_value: float = 1.0e6
+    evaluator: str = "solver"
+    evaluator_delay: float = 0.0  # surrogate only: seconds of sleep per evaluation
+    hypervolume_reference: tuple[float, float] | None = None
+    design_space: DesignSpace = field(default_factory=DesignSpace.paper)
+    name: str = "codesign"
+
+    @property
+    def mutation_rate(self) -> float:
+        if self.mutation_probability is not None:
+            return self.mutation_probability
+        return 1.0 / self.design_space.n_genes
+
+    def solve_options(self) -> SolveOptions:
+        return SolveOptions(**self.solver)
+
+    def load_scenarios(self) -> list[Scenario]:
+        return [load_scenario(s) for s in self.scenarios]
+
+    def sweep_options(self) -> dict[str, Any]:
+        """What keys a result in the store besides design and scenario: same options, same
+        result (so a run never reuses results computed with other solver settings)."""
+        opts: dict[str, Any] = {"evaluator": self.evaluator, "warm_start": self.warm_start}
+        if self.evaluator == "solver":
+            opts["solver"] = dataclasses.asdict(self.solve_options())
+        else:
+            opts["delay"] = self.evaluator_delay
+        return opts
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "name": self.name,
+            "population": self.population,
+            "generations": self.generations,
+            "crossover_probability": self.crossover_probability,
+            "mutation_probability": self.mutation_probability,
+            "seed": self.seed,
+            "scenarios": list(self.scenarios),
+            "solver": dict(self.solver),
+            "warm_start": self.warm_start,
+            "failure_value": self.failure_value,
+            "evaluator": self.evaluator,
+            "evaluator_delay": self.evaluator_delay,
+            "hypervolume_reference": (
+                None if self.hypervolume_reference is None else list(self.hypervolume_reference)
+            ),
+            "design_space": self.design_space.to_dict(),
+        }
+
+    def to_yaml(self) -> str:
+        return yaml.safe_dump(self.to_dict(), sort_keys=False)
+
+    def config_hash(self) -> str:
+        text = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def replace(self, **changes: Any) -> RunConfig:
+        return dataclasses.replace(self, **changes)
+
+    # ---- parsing ----------------------------------------------------------------------------
+
+    @classmethod
+    def from_dict(
+        cls, data: Any, source_dir: Path | None = None, where: str = "run file"
+    ) -> RunConfig:
+        if data is None:
+            data = {}
+        if not isinstance(data, dict):
+            raise CodesignError(f"{where} must be a mapping, got {type(data).__name__}")
+        unknown = sorted(set(map(str, data)) - _KEYS)
+        if unknown:
+            raise CodesignError(
+                f"{where}: unknown key(s) {', '.join(unknown)} "
+                f"(allowed: {', '.join(sorted(_KEYS))})"
+            )
+        base: dict[str, Any] = {}
+        if data.get("preset") is not None:  # a run file may start from a preset and override
+            base = _preset_dict(str(data["preset"]), "preset")
+        merged = {**base, **{k: v for k, v in data.items() if k != "preset"}}
+        if "design_space" in data and "design_space" in base:
+            merged["design_space"] = {
+                **(base["design_space"] or {}),
+                **(data["design_space"] or {}),
+            }
+
+        space = DesignSpace.from_dict(merged.get("design_space"), source_dir)
+        population = _int(merged.get("population", 24), "population", 4)
+        if population % 4:
+            lo, hi = population - population % 4, population - population % 4 + 4
+            raise CodesignError(
+                f"population = {population}: must be a multiple of 4 because parents are picked "
+                f"by selTournamentDCD over the whole population (e.g. {max(lo, 4)} or {hi})"
+            )
+        generations = _int(merged.get("generations", 6), "generations", 0)
+        cx = _prob(merged.get("crossover_probability", 0.9), "crossover_probability")
+        mut = merged.get("mutation_probability")
+        mut = None if mut is None else _prob(mut, "mutation_probability")
+        seed = _int(merged.get("seed", 1), "seed", 0)
+        scen = merged.get("scenarios")
+        if scen is None:
+            raise CodesignError("scenarios is missing: give a list of scenario names or YAML files")
+        if not isinstance(scen, list) or not scen:
+            raise CodesignError("scenarios must be a non-empty list of names or YAML files")
+        names = []
+        for i, s in enumerate(scen):
+            if not isinstance(s, str) or not s:
+                raise CodesignError(f"scenarios[{i}] must be a name or a file path, got {s!r}")
+            p = Path(s).expanduser()
+            if s.endswith((".yaml", ".yml")) and not p.is_absolute() and source_dir is not None:
+                s = str((Path(source_dir) / p).resolve())
+            try:
+                load_scenario(s)
+            except (ScenarioError, FileNotFoundError, ValueError) as exc:
+                raise CodesignError(f"scenarios[{i}] = {scen[i]!r}: {exc}") from exc
+            names.append(s)
+        if len(set(names)) != len(names):
+            raise CodesignError(f"scenarios lists a scenario twice: {names}")
+        solver = merged.get("solver") or {}
+        if not isinstance(solver, dict):
+            raise CodesignError(f"solver must be a mapping of SolveOptions fields, got {solver!r}")
+        allowed = [f.name for f in dataclasses.fields(SolveOptions)]
+        for k in solver:
+            if k not in allowed:
+                raise CodesignError(
+                    f"solver.{k} is not a solver option (allowed: {', '.join(allowed)})"
+                )
+        try:
+            SolveOptions(**solver).validate()
+        except (TypeError, ValueError) as exc:
+            raise CodesignError(f"solver: {exc}") from exc
+        warm = merged.get("warm_start", True)
+        if not isinstance(warm, bool):
+            raise CodesignError(f"warm_start must be true or false, got {warm!r}")
+        failure = _positive(merged.get("failure_value", 1.0e6), "failure_value")
+        evaluator = merged.get("evaluator", "solver")
+        if evaluator not in EVALUATORS:
+            raise CodesignError(f"evaluator = {evaluator!r} is not one of {', '.join(EVALUATORS)}")
+        delay = merged.get("evaluator_delay", 0.0)
+        if isinstance(delay, bool) or not isinstance(delay, (int, float)) or delay < 0:
+            raise CodesignError(f"evaluator_delay must be a number of seconds >= 0, got {delay!r}")
+        ref = merged.get("hypervolume_reference")
+        if ref is not None:
+            if not (isinstance(ref, list) and len(ref) == 2):
+                raise CodesignError(
+                    f"hypervolume_reference must be [energy, time] or null, got {ref!r}"
+                )
+            ref = (
+                _positive(ref[0], "hypervolume_reference[0]"),
+                _positive(ref[1], "hypervolume_reference[1]"),
+            )
+        name = merged.get("name", "codesign")
+        if not isinstance(name, str) or not name:
+            raise CodesignError(f"name must be a non-empty string, got {name!r}")
+        return cls(
+            population=population,
+            generations=generations,
+            crossover_probability=cx,
+            mutation_probability=mut,
+            seed=seed,
+            scenarios=tuple(names),
+            solver=dict(solver),
+            warm_start=warm,
+            failure_value=failure,
+            evaluator=evaluator,
+            evaluator_delay=float(delay),
+            hypervolume_reference=ref,
+            design_space=space,
+            name=name,
+        )
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> RunConfig:
+        path = Path(path)
+        try:
+            data = yaml.safe_load(path.read_text())
+        except OSError as exc:
+            raise CodesignError(f"run file {path}: cannot read ({exc.strerror})") from exc
+        except yaml.YAMLError as exc:
+            raise CodesignError(f"run file {path}: not valid YAML ({exc})") from exc
+        try:
+            return cls.from_dict(data, source_dir=path.resolve().parent)
+        except CodesignError as exc:
+            raise CodesignError(f"run file {path}: {exc}") from None
+
+
+def preset_names() -> list[str]:
+    root = resources.files("morphdrone.codesign") / "presets"
+    return sorted(e.name[:-5] for e in root.iterdir() if e.name.endswith(".yaml"))
+
+
+def _preset_dict(name: str, where: str) -> dict[str, Any]:
+    if name not in preset_names():
+        raise CodesignError(f"{where} = {name!r} is unknown (known: {', '.join(preset_names())})")
+    text = (resources.files("morphdrone.codesign") / "presets" / f"{name}.yaml").read_text()
+    return yaml.safe_load(text)
+
+
+def load_preset(name: str) -> RunConfig:
+    """A shipped run file: 'quick' or 'paper'."""
+    return RunConfig.from_dict(_preset_dict(name, "preset"), where=f"preset {name}")
+
+
+def _int(v: Any, name: str, lo: int) -> int:
+    if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+        raise CodesignError(f"{name} must be an integer >= {lo}, got {v!r}")
+    return v
+
+
+def _prob(v: Any, name: str) -> float:
+    if isinstance(v, str):  # "1/15" reads better than 0.0666...
+        try:
+            v = float(Fraction(v.strip()))
+        except (ValueError, ZeroDivisionError):
+            raise CodesignError(f"{name} = {v!r} is not a number or a fraction like 1/15") from None
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not 0.0 <= v <= 1.0:
+        raise CodesignError(f"{name} must be a probability in [0, 1], got {v!r}")
+    return float(v)
+
+
+def _positive(v: Any, name: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0:
+        raise CodesignError(f"{name} must be a number > 0, got {v!r}")
+    return float(v)

@@ -1,0 +1,145 @@
+"""Evaluation of one (design, scenario) pair, run by `run_sweep` in a worker process.
+
+The sweep hands the evaluator a `Candidate` (the design plus where to keep trajectories and
+which parent trajectory to start from) so that the per-task warm start stays out of the sweep
+options, which key the results in the store and must be the same for every task of a run.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from morphdrone.design import Design
+
+G = 9.81
+RHO = 1.225
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """What the worker needs besides the scenario. `design_id()`/`to_yaml()` are the design's,
+    so the sweep registers the design itself in the store."""
+
+    design: Design
+    trajectory_dir: str | None = None  # the run's trajectories/ folder (None: do not keep)
+    warm_start: str | None = None  # trajectory file of a parent for this scenario
+    warm_start_from: str | None = None  # that parent's design id
+
+    def design_id(self) -> str:
+        return self.design.design_id()
+
+    def to_yaml(self) -> str:
+        return self.design.to_yaml()
+
+
+def trajectory_path(trajectory_dir: str | Path, design_id: str, scenario_id: str) -> Path:
+    return Path(trajectory_dir) / scenario_id / f"{design_id}.npz"
+
+
+def evaluate(candidate: Candidate, scenario: Any, options: dict[str, Any]) -> dict[str, Any]:
+    """The sweep's evaluate(): dispatch on options['evaluator']."""
+    if options.get("evaluator") == "surrogate":
+        return surrogate(candidate, scenario, options)
+    return solve_candidate(candidate, scenario, options)
+
+
+def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]) -> dict[str, Any]:
+    """Trajectory optimisation of the candidate through the scenario. A warm-started solve that
+    fails is redone cold, so a design is never judged by a parent's bad initial guess."""
+    from morphdrone.solver import SolveOptions, Trajectory, solve
+
+    opts = SolveOptions(**options.get("solver", {}))
+    t0 = time.perf_counter()
+    warm, warm_note = None, None
+    if options.get("warm_start") and candidate.warm_start:
+        try:
+            warm = Trajectory.load(candidate.warm_start)
+        except (OSError, ValueError, KeyError) as exc:  # missing or partial file: solve cold
+            warm_note = f"warm start unreadable: {exc}"
+    traj = solve(candidate.design, scenario, opts, warm_start=warm)
+    attempts = [traj.summary()["status"]]
+    cold_after_warm = False
+    if warm is not None and not traj.success:
+        traj = solve(candidate.design, scenario, opts)
+        attempts.append(traj.summary()["status"])
+        cold_after_warm = True
+    out: dict[str, Any] = {
+        "success": bool(traj.success),
+        "status": traj.status_text,
+        "mission_time": float(traj.mission_time),
+        "energy": float(traj.energy),
+        "solve_time": time.perf_counter() - t0,
+        "iterations": int(traj.iterations),
+        "max_violation": float(traj.max_violation),
+        "warm_started": warm is not None,
+        "warm_start_from": candidate.warm_start_from if warm is not None else None,
+        "cold_after_warm": cold_after_warm,
+        "attempts": attempts,
+    }
+    if warm_note:
+        out["warm_start_note"] = warm_note
+    if traj.success and candidate.trajectory_dir:
+        # Only successful trajectories are kept: they are the warm starts of the children.
+        path = trajectory_path(
+            candidate.trajectory_dir, candidate.design_id(), scenario.scenario_id()
+        )
+        try:
+            out["trajectory_path"] = str(_save_atomic(traj, path))
+        except OSError as exc:  # e.g. a Dask worker without the run folder: no warm starts
+            out["trajectory_note"] = f"not saved: {exc}"
+    return out
+
+
+def _save_atomic(traj: Any, path: Path) -> Path:
+    # A worker killed mid-write must not leave a truncated file that a child then loads.
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.npz")
+    traj.save(tmp)
+    os.replace(tmp, path)
+    return path
+
+
+def surrogate(candidate: Candidate, scenario: Any, options: dict[str, Any]) -> dict[str, Any]:
+    """A closed-form stand-in for the trajectory optimisation, to test and benchmark the search
+    machinery in milliseconds. NOT a flight model: steady level flight at a speed set by psi
+    between stall and the thrust limit, over the straight distance to the last checkpoint.
+    Deterministic; 'fails' when the drone cannot fly (stall speed above top speed)."""
+    delay = float(options.get("delay", 0.0))
+    if delay:
+        time.sleep(delay)
+    d = candidate.design
+    m = d.mass_properties().mass
+    unit = d.propulsion()
+    c, b = d.wing.chord, d.wing.span
+    area = 2.0 * c * b
+    cd0 = 0.03 + 0.02 * len(d.joints)  # gaps and servos cost drag
+    k_induced = 1.0 / (math.pi * 0.8 * 2.0 * d.wing.aspect_ratio)
+    v_stall = math.sqrt(m * G / (0.5 * RHO * area * 1.1))
+    v_top = min(25.0, math.sqrt(unit.max_thrust / (0.5 * RHO * area * cd0)))
+    if v_stall >= v_top:
+        return {
+            "success": False,
+            "status": "surrogate: stall speed above top speed",
+            "solve_time": delay,
+        }
+    psi = d.controller_weight
+    v = v_stall + (v_top - v_stall) * psi / (psi + 20.0)
+    q = 0.5 * RHO * v * v
+    cl = m * G / (q * area)
+    drag = q * area * (cd0 + k_induced * cl * cl)
+    xi0, xi1, xi2 = unit.power_coefficients
+    power = xi0 + xi1 * drag + xi2 * drag * drag + 0.5 * len(d.joints)
+    distance = float(abs(scenario.checkpoints[-1].position.value[0])) or 1.0
+    t = distance / v
+    return {
+        "success": True,
+        "status": "surrogate",
+        "mission_time": t,
+        "energy": power * t,
+        "solve_time": delay,
+    }

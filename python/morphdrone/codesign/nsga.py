@@ -1,0 +1,450 @@
+"""NSGA-II over designs and controller weights (METHOD.md section 6), resumable and distributed.
+
+    result = run_codesign(load_preset("quick"), "runs/quick", workers=2)
+
+One generation: parents by selTournamentDCD, single-point crossover at gene-group boundaries
+(probability `crossover_probability` per pair), uniform mutation (`mutation_probability` per
+gene), canonical form, evaluation of every offspring over every scenario through `run_sweep`
+into the run's ResultStore, survivors by selNSGA2 over parents + offspring.
+
+Never the same work twice: results are keyed by (design id, scenario id, options hash), so a
+design seen before (a duplicate, or any design after a kill) is looked up, not solved. Never lost:
+each result is committed as it arrives, and after every generation the population and the state
+of `random` and numpy are pickled to checkpoints/gen_NNNN.pkl; `resume=True` restarts from the
+last one, so a resumed run draws the same numbers and ends with the same front.
+
+Run folder: run.yaml (the resolved run file), results.sqlite, checkpoints/, trajectories/
+(<scenario_id>/<design_id>.npz, the warm starts), and the outputs written by `front.export`.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+import pickle
+import random
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from deap import base, tools
+from tqdm import tqdm
+
+from morphdrone.store import ResultStore
+from morphdrone.sweep import Task, options_hash, run_sweep
+
+from .config import RunConfig
+from .evaluate import Candidate, evaluate, trajectory_path
+from .space import CodesignError
+
+CHECKPOINT_FORMAT = "morphdrone-codesign-checkpoint/1"
+
+
+class Fitness(base.Fitness):
+    """(mean energy [J], mean mission time [s]), both minimised."""
+
+    weights = (-1.0, -1.0)
+
+
+class Individual(list):
+    """A chromosome (gene indices) with its fitness and bookkeeping. A plain module-level class
+    rather than deap.creator's, so checkpoints unpickle in any process."""
+
+    def __init__(self, genes: Any = ()) -> None:
+        super().__init__(genes)
+        self.fitness = Fitness()
+        self.design_id: str = ""
+        self.n_joints: int = 0
+        self.n_failed: int = 0
+        self.parents: tuple[tuple[str, int], ...] = ()  # (design id, joints) of the parents
+
+
+@dataclass
+class GenerationRecord:
+    generation: int
+    front: list[tuple[float, float, str]]  # first front of the population (unique designs)
+    population: list[tuple[float, float, str, int]]  # energy, time, design id, failed scenarios
+    evaluated: list[tuple[float, float, str, int]] = field(default_factory=list)  # offspring
+    tasks: int = 0
+    solved: int = 0  # computed in this generation
+    looked_up: int = 0  # already in the store: duplicates, or done before a kill
+    failed: int = 0  # failed solves among `solved`
+    new_designs: int = 0
+    wall_time: float = 0.0  # of this generation (the part after a resume, if resumed)
+
+
+@dataclass
+class RunResult:
+    out_dir: Path
+    config: RunConfig
+    population: list[Individual]
+    history: list[GenerationRecord]
+    resumed_from: int | None = None  # generation of the checkpoint a resume started from
+    wall_time: float = 0.0
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def front(self) -> list[Individual]:
+        """The non-dominated designs of the final population, one per design id."""
+        return pareto_individuals(self.population)
+
+
+def pareto_individuals(population: list[Individual]) -> list[Individual]:
+    seen: dict[str, Individual] = {}
+    for ind in tools.sortNondominated(population, len(population), first_front_only=True)[0]:
+        seen.setdefault(ind.design_id, ind)
+    return sorted(seen.values(), key=lambda i: (i.fitness.values, i.design_id))
+
+
+class _ReportingStore(ResultStore):
+    """The run's store, calling back on every result run_sweep commits (the progress bar)."""
+
+    def __init__(self, path: str | os.PathLike, on_put: Any = None) -> None:
+        super().__init__(path)
+        self.on_put = on_put
+
+    def put(
+        self,
+        design_id: str,
+        scenario_id: str,
+        options_hash: str,
+        result: Any,
+        *,
+        replace: bool = False,
+    ) -> bool:
+        ok = super().put(design_id, scenario_id, options_hash, result, replace=replace)
+        if self.on_put is not None:
+            self.on_put(result)
+        return ok
+
+
+class CodesignRun:
+    """One run folder. Use `run_codesign()`; this class holds the state between generations."""
+
+    def __init__(
+        self,
+        config: RunConfig,
+        out_dir: Path,
+        workers: int = 2,
+        scheduler: Any = None,
+        progress: bool = True,
+    ) -> None:
+        self.config = config
+        self.out_dir = Path(out_dir)
+        self.workers = workers
+        self.scheduler = scheduler
+        self.progress = progress
+        self.space = config.design_space
+        self.scenarios = config.load_scenarios()
+        self.scenario_ids = [s.scenario_id() for s in self.scenarios]
+        self.options = config.sweep_options()
+        self.ohash = options_hash(self.options)
+        self.traj_dir = self.out_dir / "trajectories"
+        self.store = _ReportingStore(self.out_dir / "results.sqlite")
+        self.history: list[GenerationRecord] = []
+        self._designs: dict[str, Any] = {}
+
+    # ---- individuals ------------------------------------------------------------------------
+
+    def _identify(self, ind: Individual) -> Any:
+        design = self.space.decode(ind)
+        ind.design_id = design.design_id()
+        ind.n_joints = len(design.joints)
+        self._designs[ind.design_id] = design
+        return design
+
+    def new_individual(self) -> Individual:
+        ind = Individual(random.randint(0, up) for up in self.space.upper)
+        self.space.canonicalize(ind)
+        self._identify(ind)
+        return ind
+
+    def variation(self, population: list[Individual]) -> list[Individual]:
+        cfg = self.config
+        offspring = [copy.deepcopy(i) for i in tools.selTournamentDCD(population, len(population))]
+        cuts, upper, rate = self.space.cut_points, self.space.upper, cfg.mutation_rate
+        for a, b in zip(offspring[::2], offspring[1::2], strict=True):
+            pa, pb = (a.design_id, a.n_joints), (b.design_id, b.n_joints)
+            a.parents, b.parents = (pa,), (pb,)
+            if random.random() < cfg.crossover_probability and cuts:
+                cut = random.choice(cuts)
+                a[cut:], b[cut:] = b[cut:], a[cut:]
+                a.parents, b.parents = (pa, pb), (pb, pa)
+            for child in (a, b):
+                tools.mutUniformInt(child, low=0, up=upper, indpb=rate)
+                self.space.canonicalize(child)
+                del child.fitness.values
+                self._identify(child)
+        return offspring
+
+    # ---- evaluation -------------------------------------------------------------------------
+
+    def _warm_start(self, ind: Individual, scenario_id: str) -> tuple[str | None, str | None]:
+        """A parent's trajectory for this scenario when the parent has as many joints."""
+        if not self.config.warm_start:
+            return None, None
+        for pid, pjoints in ind.parents:
+            if pid != ind.design_id and pjoints == ind.n_joints:
+                p = trajectory_path(self.traj_dir, pid, scenario_id)
+                if p.is_file():
+                    return str(p), pid
+        return None, None
+
+    def evaluate(self, individuals: list[Individual], generation: int) -> GenerationRecord:
+        t0 = time.perf_counter()
+        unique: dict[str, Individual] = {}
+        for ind in individuals:
+            unique.setdefault(ind.design_id, ind)
+        known = self.store.design_ids()
+        tasks = []
+        for did, ind in unique.items():
+            design = self._designs.get(did) or self._identify(ind)
+            for sc, sid in zip(self.scenarios, self.scenario_ids, strict=True):
+                warm, warm_from = self._warm_start(ind, sid)
+                cand = Candidate(design, str(self.traj_dir), warm, warm_from)
+                tasks.append(Task(cand, sc, did, sid))
+        todo = self.store.missing([(t.design_id, t.scenario_id) for t in tasks], self.ohash)
+        rec = GenerationRecord(
+            generation,
+            [],
+            [],
+            tasks=len(tasks),
+            looked_up=len(tasks) - len(todo),
+            new_designs=sum(d not in known for d in unique),
+        )
+        front_size = len(self.history[-1].front) if self.history else 0
+        bar = tqdm(
+            total=len(tasks),
+            initial=rec.looked_up,
+            desc=f"gen {generation}/{self.config.generations}",
+            unit="TO",
+            file=sys.stderr,
+            disable=not self.progress,
+            dynamic_ncols=True,
+            leave=True,
+        )
+        bar.set_postfix(failed=0, front=front_size, refresh=False)
+
+        def on_put(result: Any) -> None:
+            rec.solved += 1
+            rec.failed += not result.get("success")
+            bar.set_postfix(failed=rec.failed, front=front_size, refresh=False)
+            bar.update(1)
+
+        self.store.on_put = on_put
+        try:
+            if todo:
+                run_sweep(
+                    tasks,
+                    evaluate,
+                    self.store,
+                    workers=self.workers,
+                    scheduler=self.scheduler,
+                    progress=False,
+                    options=self.options,
+                )
+        finally:
+            self.store.on_put = None
+            bar.close()
+        self._assign_fitness(list(unique.values()))
+        rec.evaluated = [(*i.fitness.values, i.design_id, i.n_failed) for i in unique.values()]
+        for ind in individuals:  # duplicates share the first one's fitness
+            first = unique[ind.design_id]
+            if ind is not first:
+                ind.fitness.values, ind.n_failed = first.fitness.values, first.n_failed
+        rec.wall_time = time.perf_counter() - t0
+        return rec
+
+    def _assign_fitness(self, individuals: list[Individual]) -> None:
+        fail = self.config.failure_value
+        for ind in individuals:
+            energy, mtime, failed = [], [], 0
+            for sid in self.scenario_ids:
+                r = self.store.get(ind.design_id, sid, self.ohash)
+                if r is None:
+                    raise RuntimeError(
+                        f"no stored result for design {ind.design_id}, "
+                        f"scenario {sid} after the sweep"
+                    )
+                ok = r["success"] and r["energy"] is not None and r["mission_time"] is not None
+                energy.append(r["energy"] if ok else fail)
+                mtime.append(r["mission_time"] if ok else fail)
+                failed += not ok
+            ind.fitness.values = (float(np.mean(energy)), float(np.mean(mtime)))
+            ind.n_failed = failed
+
+    def record(self, rec: GenerationRecord, population: list[Individual]) -> GenerationRecord:
+        rec.front = [(*i.fitness.values, i.design_id) for i in pareto_individuals(population)]
+        rec.population = [(*i.fitness.values, i.design_id, i.n_failed) for i in population]
+        self.history.append(rec)
+        if self.progress:
+            tqdm.write(
+                f"gen {rec.generation}/{self.config.generations}: {rec.new_designs} new "
+                f"designs, {rec.solved} solves ({rec.failed} failed), {rec.looked_up} "
+                f"looked up, front {len(rec.front)}, {rec.wall_time:.1f} s",
+                file=sys.stderr,
+            )
+        return rec
+
+    # ---- checkpoints ------------------------------------------------------------------------
+
+    def save_checkpoint(self, generation: int, population: list[Individual]) -> Path:
+        state = {
+            "format": CHECKPOINT_FORMAT,
+            "generation": generation,
+            "config_hash": self.config.config_hash(),
+            "population": population,
+            "random_state": random.getstate(),
+            "numpy_state": np.random.get_state(),
+            "history": self.history,
+            "results": self.store.count(),
+        }
+        folder = self.out_dir / "checkpoints"
+        folder.mkdir(parents=True, exist_ok=True)
+        path = folder / f"gen_{generation:04d}.pkl"
+        tmp = folder / f".gen_{generation:04d}.{os.getpid()}.tmp"
+        with open(tmp, "wb") as f:  # write, sync, rename: a kill leaves the old or the new file
+            pickle.dump(state, f, protocol=pickle.HIGHEST_PROTOCOL)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+        self.store.set_meta("codesign/last_generation", generation)
+        return path
+
+    def load_checkpoint(self) -> dict[str, Any] | None:
+        """The newest readable checkpoint of this run, or None."""
+        folder = self.out_dir / "checkpoints"
+        for path in sorted(folder.glob("gen_*.pkl"), reverse=True) if folder.is_dir() else []:
+            try:
+                with open(path, "rb") as f:
+                    state = pickle.load(f)
+            except (OSError, EOFError, pickle.UnpicklingError, AttributeError) as exc:
+                print(f"warning: skipping unreadable checkpoint {path}: {exc}", file=sys.stderr)
+                continue
+            if state.get("format") != CHECKPOINT_FORMAT:
+                continue
+            if state["config_hash"] != self.config.config_hash():
+                raise CodesignError(
+                    f"{path}: written for another run file (config hash {state['config_hash']}, "
+                    f"run.yaml now {self.config.config_hash()}); run.yaml must not change"
+                )
+            return state
+        return None
+
+    # ---- the loop ---------------------------------------------------------------------------
+
+    def run(self, resume: bool = False) -> RunResult:
+        t0 = time.perf_counter()
+        cfg = self.config
+        state = self.load_checkpoint() if resume else None
+        resumed_from = None
+        if state is not None:
+            population: list[Individual] = state["population"]
+            self.history = list(state["history"])
+            random.setstate(state["random_state"])
+            np.random.set_state(state["numpy_state"])
+            for ind in population:
+                self._identify(ind)
+            start = resumed_from = int(state["generation"])
+            if self.progress:
+                print(f"resuming {self.out_dir} after generation {start}", file=sys.stderr)
+        else:
+            random.seed(cfg.seed)
+            np.random.seed(cfg.seed)
+            population = [self.new_individual() for _ in range(cfg.population)]
+            rec = self.evaluate(population, 0)
+            population = tools.selNSGA2(population, cfg.population)  # sets crowding distances
+            self.record(rec, population)
+            self.save_checkpoint(0, population)
+            start = 0
+        for gen in range(start + 1, cfg.generations + 1):
+            offspring = self.variation(population)
+            rec = self.evaluate(offspring, gen)
+            population = tools.selNSGA2(population + offspring, cfg.population)
+            self.record(rec, population)
+            self.save_checkpoint(gen, population)
+        return RunResult(
+            self.out_dir, cfg, population, self.history, resumed_from, time.perf_counter() - t0
+        )
+
+    def close(self) -> None:
+        self.store.close()
+
+
+def prepare_run_dir(out_dir: str | Path, config: RunConfig | None, resume: bool) -> RunConfig:
+    """Check the folder and return the run's configuration: a new run writes run.yaml (and must
+    not find one), a resumed run reads it (and a given config must match it)."""
+    out = Path(out_dir)
+    run_file = out / "run.yaml"
+    if resume:
+        if not run_file.is_file():
+            raise CodesignError(f"--resume {out}: no run.yaml there (not a co-design run folder)")
+        stored = RunConfig.from_yaml(run_file)
+        if config is not None and config.config_hash() != stored.config_hash():
+            raise CodesignError(
+                f"--resume {out}: the given run file differs from {run_file}; resume takes the "
+                "settings of the run folder (drop --config/--preset/--seed)"
+            )
+        return stored
+    if config is None:
+        raise CodesignError("a new run needs a configuration (a preset or a run file)")
+    if run_file.exists():
+        raise CodesignError(
+            f"{out} already holds a co-design run (run.yaml); continue it with --resume {out} "
+            "or choose another --out"
+        )
+    out.mkdir(parents=True, exist_ok=True)
+    tmp = out / ".run.yaml.tmp"
+    tmp.write_text(config.to_yaml())
+    os.replace(tmp, run_file)
+    return config
+
+
+def run_codesign(
+    config: RunConfig | None,
+    out_dir: str | Path,
+    *,
+    workers: int = 2,
+    scheduler: Any = None,
+    progress: bool = True,
+    resume: bool = False,
+    export: bool = True,
+    pick: str | None = None,
+) -> RunResult:
+    """Run (or, with resume=True, continue) a co-design search in `out_dir`.
+
+    scheduler: None (local processes), a Dask scheduler address, a distributed.Client or a
+    cluster object. export: write the front, designs, URDFs and plots (see front.export).
+    """
+    config = prepare_run_dir(out_dir, config, resume)
+    client, own = _client(scheduler)
+    run = CodesignRun(config, Path(out_dir), workers, client, progress)
+    try:
+        run.store.set_meta("codesign/config", config.to_dict())
+        run.store.set_meta("codesign/options_hash", run.ohash)
+        result = run.run(resume=resume)
+        if export:
+            from .front import export as export_outputs
+
+            result.extra.update(export_outputs(result, run.store, pick=pick))
+        return result
+    finally:
+        run.close()
+        if own:
+            client.close()
+
+
+def _client(scheduler: Any) -> tuple[Any, bool]:
+    # One Dask client for the whole run (run_sweep would open one per generation otherwise).
+    if scheduler is None:
+        return None, False
+    from distributed import Client
+
+    if isinstance(scheduler, Client):
+        return scheduler, False
+    if isinstance(scheduler, str) or hasattr(scheduler, "scheduler_address"):
+        return Client(scheduler), True
+    raise TypeError(f"scheduler must be None, an address, a Client or a cluster; got {scheduler!r}")

@@ -1,0 +1,30 @@
+# A short search to try the tool: 24 designs x 6 generations (at most 168 designs, 840 solves)
+# over the five slalom scenarios and the full design space.
+name: quick
+population: 24
+generations: 6
+crossover_probability: 0.9
+mutation_probability: 1/15
+seed: 1
+scenarios:
+  - slalom:v=8,pitch=0
+  - slalom:v=10,pitch=0
+  - slalom:v=12,pitch=0
+  - slalom:v=10,pitch=5
+  - slalom:v=10,pitch=-5
+solver: {}
+warm_start: true
+failure_value: 1000000.0
+design_space:
+  x: {min: -0.4, max: -0.1, step: 0.05}
+  z: {min: -0.03, max: 0.03, step: 0.01}
+  roll: {min: -10, max: 10, step: 2}
+  pitch: {min: -10, max: 10, step: 2}
+  yaw: {min: -10, max: 10, step: 2}
+  chord: {min: 0.1, max: 0.4, step: 0.05}
+  aspect_ratio: {min: 2, max: 5, step: 0.5}
+  joint_kinds: [fixed, dihedral, sweep, twist]
+  joint_slots: 3
+  servomotors: all
+  propulsion_units: all
+  controller_weights: [1, 5, 10, 20, 50, 75, 100]
