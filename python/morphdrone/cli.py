@@ -168,6 +168,7 @@ def build_parser() -> argparse.ArgumentParser:
     lst = sub.add_parser("list", help="list the shipped example designs and built-in scenarios")
     lst.set_defaults(func=_list)
     aero_cli.add_parser(sub)
+    __import__("morphdrone.codesign.cli").codesign.cli.add_parser(sub)
     return parser
 
 
@@ -178,6 +179,10 @@ def main(argv=None) -> int:
         from .aero import cli as aero_cli
 
         return aero_cli.run(args)
+    if args.command == "codesign":
+        from .codesign import cli as codesign_cli
+
+        return codesign_cli.run(args)
     try:
         return args.func(args)
     except (ValueError, FileNotFoundError) as err:
