@@ -160,6 +160,7 @@ def export(result: Any, store: Any, pick: str | None = None) -> dict[str, Any]:
         "solves": sum(rec.solved for rec in result.history),
         "failed_solves": sum(rec.failed for rec in result.history),
         "looked_up": sum(rec.looked_up for rec in result.history),
+        "repeats": sum(rec.repeats for rec in result.history),
         "stored_results": n_results,
         "resumed_from_generation": result.resumed_from,
         "wall_time": result.wall_time,

@@ -73,6 +73,7 @@ class GenerationRecord:
     looked_up: int = 0  # already in the store: duplicates, or done before a kill
     failed: int = 0  # failed solves among `solved`
     new_designs: int = 0
+    repeats: int = 0  # individuals equal to an earlier one of the same generation (not tasks)
     wall_time: float = 0.0  # of this generation (the part after a resume, if resumed)
 
 
@@ -214,6 +215,7 @@ class CodesignRun:
             tasks=len(tasks),
             looked_up=len(tasks) - len(todo),
             new_designs=sum(d not in known for d in unique),
+            repeats=len(individuals) - len(unique),
         )
         front_size = len(self.history[-1].front) if self.history else 0
         bar = tqdm(
