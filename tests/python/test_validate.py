@@ -127,3 +127,27 @@ def test_summarize_counts_and_normalises(tmp_path):
     assert st["success_rate"] == 0.5 and st["solve_time_median"] == 2.0
     table = format_table([row])
     assert "alpha" in table and "1/2" in table and "50.0%" in table
+
+
+def test_report_of_a_validate_folder(run, capsys):
+    out, argv = run
+    if not (out / STORE_NAME).is_file():
+        assert main(argv) == 0
+    capsys.readouterr()
+    assert main(["report", str(out), "--mission", CHEAP[1]]) == 0
+    path = out / "report.html"
+    assert capsys.readouterr().out.strip() == str(path)
+    text = path.read_text()
+    assert "Summary per design" in text and "paper Fig. 8" in text
+    assert f"Mission: sweep_twist in {CHEAP[1]}" in text  # the mission asked for
+    assert "Success rate by scenario parameter" in text and "Solve_Succeeded" in text
+    assert 'id="view3d-data"' in text
+
+
+def test_report_bad_folder_and_mission(run, tmp_path, capsys):
+    out, _ = run
+    (tmp_path / "empty").mkdir()
+    assert main(["report", str(tmp_path / "empty")]) == 2
+    assert main(["report", str(out), "--mission", "validation:d=99,gamma=0,r=0,v=10,pitch=0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all(e.startswith("error: report:") for e in err), err
