@@ -46,7 +46,7 @@ Transcription::Transcription(const Model& model, const Scenario& scenario, const
     while (segment_knots_[s] < k) ++s;
     knot_segment_[k] = s;
   }
-  n_var_ = (N_ + 1) * nx_ + n_segments();
+  n_var_ = (N_ + 1) * nx_ + N_;
 
   // z -> NLP variable, per knot
   layout::PreviousVariables pv{nj_};
@@ -55,7 +55,7 @@ Transcription::Transcription(const Model& model, const Scenario& scenario, const
     for (int i = 0; i < nx_; ++i) zmap_[k][i] = variable(k, i);
     if (k > 0) {
       for (int i = 0; i < nxp_; ++i) zmap_[k][nx_ + i] = variable(k - 1, pv.source(i));
-      zmap_[k][nx_ + nxp_] = time_step_variable(knot_segment_[k]);
+      zmap_[k][nx_ + nxp_] = time_step_variable(k);
     }
   }
 
@@ -96,9 +96,9 @@ Transcription::Transcription(const Model& model, const Scenario& scenario, const
     bound(0, xv_.omega() + i, init.angular_velocity[i], init.angular_velocity[i]);
   }
   for (int i = 0; i < 4; ++i) bound(0, xv_.q() + i, init.quaternion[i], init.quaternion[i]);
-  for (int s = 0; s < n_segments(); ++s) {
-    x_lower_[time_step_variable(s)] = limits.time_step_min;
-    x_upper_[time_step_variable(s)] = limits.time_step_max;
+  for (int k = 1; k <= N_; ++k) {
+    x_lower_[time_step_variable(k)] = limits.time_step_min;
+    x_upper_[time_step_variable(k)] = limits.time_step_max;
   }
 
   // Jacobian of the knot function, by output row
@@ -178,12 +178,14 @@ Transcription::Transcription(const Model& model, const Scenario& scenario, const
           case Obstacle::Kind::Sphere:
             c.center = ob.center;
             c.weights.setOnes();
-            c.constant = -ob.radius * ob.radius;
+            c.constant = -ob.radius;
+            c.distance = true;
             break;
           case Obstacle::Kind::Cylinder:
             c.center = ob.center;
             c.weights = Eigen::Vector3d(1, 1, 0);
-            c.constant = -ob.radius * ob.radius;
+            c.constant = -ob.radius;
+            c.distance = true;
             break;
           case Obstacle::Kind::HalfSpace:
             c.linear = ob.normal;
@@ -195,7 +197,15 @@ Transcription::Transcription(const Model& model, const Scenario& scenario, const
     }
   }
 
-  // Jacobian structure: direct rows, then constraint composites (their order in g)
+  // equal time steps within a segment (rows after the composites)
+  for (int k = 2; k <= N_; ++k)
+    if (knot_segment_[k] == knot_segment_[k - 1]) {
+      time_step_links_.push_back(k);
+      g_lower_.push_back(0.0);
+      g_upper_.push_back(0.0);
+    }
+
+  // Jacobian structure: direct rows, constraint composites, time-step links (their order in g)
   for (size_t i = 0; i < direct_.size(); ++i) {
     const auto& d = direct_[i];
     direct_jac_slot_.push_back(static_cast<int>(jac_row_.size()));
@@ -213,6 +223,14 @@ Transcription::Transcription(const Model& model, const Scenario& scenario, const
       jac_row_.push_back(static_cast<int>(direct_.size() + i));
       jac_col_.push_back(col);
     }
+  }
+
+  const int link0 = static_cast<int>(direct_.size() + constraint_composites_.size());
+  for (size_t i = 0; i < time_step_links_.size(); ++i) {
+    jac_row_.push_back(link0 + static_cast<int>(i));
+    jac_col_.push_back(time_step_variable(time_step_links_[i]));
+    jac_row_.push_back(link0 + static_cast<int>(i));
+    jac_col_.push_back(time_step_variable(time_step_links_[i] - 1));
   }
 
   // Hessian structure: knot Hessians (mapped, deduplicated) and composite Gauss-Newton blocks
@@ -288,7 +306,7 @@ void Transcription::gather(const double* x, int k, double* xk, double* xprev, do
   layout::PreviousVariables pv{nj_};
   const int kp = k > 0 ? k - 1 : 0;
   for (int i = 0; i < nxp_; ++i) xprev[i] = x[variable(kp, pv.source(i))];
-  *dt = k > 0 ? x[time_step_variable(knot_segment_[k])] : 0.0;
+  *dt = k > 0 ? x[time_step_variable(k)] : 0.0;
 }
 
 void Transcription::evaluate_outputs(const double* x) {
@@ -317,26 +335,40 @@ const Eigen::VectorXd& Transcription::outputs(const double* x, int knot) {
 }
 
 double Transcription::composite_value(const Composite& c, const Eigen::VectorXd& y) const {
-  double v = c.constant;
+  double q = 0.0, lin = 0.0;
   for (int m = 0; m < 3; ++m) {
     double d = y[c.outputs[m]] - c.center[m];
-    v += c.weights[m] * d * d + c.linear[m] * y[c.outputs[m]];
+    q += c.weights[m] * d * d;
+    lin += c.linear[m] * y[c.outputs[m]];
   }
-  return v;
+  return c.constant + lin + (c.distance ? std::sqrt(q) : q);
 }
 
 Eigen::Vector3d Transcription::composite_gradient(const Composite& c,
                                                   const Eigen::VectorXd& y) const {
-  Eigen::Vector3d g;
-  for (int m = 0; m < 3; ++m)
-    g[m] = 2.0 * c.weights[m] * (y[c.outputs[m]] - c.center[m]) + c.linear[m];
-  return g;
+  Eigen::Vector3d wd;
+  for (int m = 0; m < 3; ++m) wd[m] = c.weights[m] * (y[c.outputs[m]] - c.center[m]);
+  if (c.distance) {
+    const double rho = std::sqrt(std::max(wd.dot(wd), 1e-12));
+    return wd / rho + c.linear;
+  }
+  return 2.0 * wd + c.linear;
+}
+
+Eigen::Matrix3d Transcription::composite_hessian(const Composite& c,
+                                                 const Eigen::VectorXd& y) const {
+  const Eigen::Matrix3d W = c.weights.asDiagonal();
+  if (!c.distance) return 2.0 * W;
+  Eigen::Vector3d wd;
+  for (int m = 0; m < 3; ++m) wd[m] = c.weights[m] * (y[c.outputs[m]] - c.center[m]);
+  const double rho = std::sqrt(std::max(wd.dot(wd), 1e-12));
+  return (W - wd * wd.transpose() / (rho * rho)) / rho;
 }
 
 double Transcription::objective(const double* x) {
   evaluate_outputs(x);
   double f = 0.0;
-  for (int k = 1; k <= N_; ++k) f += options_.controller_weight * x[time_step_variable(knot_segment_[k])];
+  for (int k = 1; k <= N_; ++k) f += options_.controller_weight * x[time_step_variable(k)];
   for (int k : energy_knots_) f += y_[k][yo_.energy()];
   for (const auto& c : cost_composites_) f += composite_value(c, y_[c.knot]);
   return f;
@@ -346,7 +378,7 @@ void Transcription::objective_gradient(const double* x, double* grad) {
   evaluate_outputs(x);
   evaluate_jacobians(x);
   std::fill(grad, grad + n_var_, 0.0);
-  for (int k = 1; k <= N_; ++k) grad[time_step_variable(knot_segment_[k])] += options_.controller_weight;
+  for (int k = 1; k <= N_; ++k) grad[time_step_variable(k)] += options_.controller_weight;
   for (int k : energy_knots_)
     for (auto [p, zc] : jac_rows_of_output_[yo_.energy()]) grad[zmap_[k][zc]] += jac_values_[k][p];
   for (const auto& c : cost_composites_) {
@@ -364,6 +396,10 @@ void Transcription::constraints(const double* x, double* g) {
     const auto& c = constraint_composites_[i];
     g[direct_.size() + i] = composite_value(c, y_[c.knot]);
   }
+  const size_t link0 = direct_.size() + constraint_composites_.size();
+  for (size_t i = 0; i < time_step_links_.size(); ++i)
+    g[link0 + i] = x[time_step_variable(time_step_links_[i])] -
+                   x[time_step_variable(time_step_links_[i] - 1)];
 }
 
 void Transcription::jacobian(const double* x, double* values) {
@@ -387,6 +423,12 @@ void Transcription::jacobian(const double* x, double* values) {
         if (c.row_slot[m][r] >= 0) values[s0 + c.row_slot[m][r]] += dphi[m] * jac_values_[c.knot][rows[r].first];
     }
   }
+  // the time-step links are the last entries
+  double* link = values + jac_row_.size() - 2 * time_step_links_.size();
+  for (size_t i = 0; i < time_step_links_.size(); ++i) {
+    link[2 * i] = 1.0;
+    link[2 * i + 1] = -1.0;
+  }
 }
 
 void Transcription::hessian(const double* x, double obj_factor, const double* lambda,
@@ -401,7 +443,8 @@ void Transcription::hessian(const double* x, double obj_factor, const double* la
   auto composite = [&](const Composite& c, double weight) {
     Eigen::Vector3d dphi = composite_gradient(c, y_[c.knot]);
     for (int m = 0; m < 3; ++m) lam[c.knot][c.outputs[m]] += weight * dphi[m];
-    // weight * J^T diag(2 w) J over the composite's columns
+    // weight * J^T (Hessian of phi) J over the composite's columns
+    const Eigen::Matrix3d D = composite_hessian(c, y_[c.knot]);
     const int n = static_cast<int>(c.columns.size());
     Eigen::MatrixXd J = Eigen::MatrixXd::Zero(3, n);
     for (int m = 0; m < 3; ++m) {
@@ -413,7 +456,8 @@ void Transcription::hessian(const double* x, double obj_factor, const double* la
     for (int a = 0; a < n; ++a)
       for (int b = 0; b <= a; ++b, ++s) {
         double h = 0.0;
-        for (int m = 0; m < 3; ++m) h += 2.0 * c.weights[m] * J(m, a) * J(m, b);
+        for (int m = 0; m < 3; ++m)
+          for (int l = 0; l < 3; ++l) h += D(m, l) * J(m, a) * J(l, b);
         values[c.hess_slot[s]] += weight * h;
       }
   };

@@ -225,9 +225,10 @@ std::vector<double> initial_guess(Transcription& t, const Model& model, const Sc
     double len = 0.0;
     for (int k = wk[s] + 1; k <= wk[s + 1]; ++k) len += (curve[k] - curve[k - 1]).norm();
     double dt = len / (speed * (wk[s + 1] - wk[s]));
-    x[t.time_step_variable(s)] = std::min(std::max(dt, limits.time_step_min), limits.time_step_max);
+    dt = std::min(std::max(dt, limits.time_step_min), limits.time_step_max);
+    for (int k = wk[s] + 1; k <= wk[s + 1]; ++k) x[t.time_step_variable(k)] = dt;
   }
-  auto dt_of = [&](int k) { return x[t.time_step_variable(t.segment_of(k))]; };
+  auto dt_of = [&](int k) { return x[t.time_step_variable(k)]; };
   // heading, turn rate and bank along the curve
   const double g = sc.environment.gravity;
   std::vector<double> yaw(N + 1), climb(N + 1);
@@ -274,7 +275,7 @@ std::vector<double> initial_guess(Transcription& t, const Model& model, const Sc
   }
   if (std::getenv("MORPHDRONE_DEBUG"))
     std::fprintf(stderr, "trim alpha %.4f thrust %.4f dt0 %.4f yaw1 %.4f\n", alpha_trim, thrust,
-                 x[t.time_step_variable(0)], yaw[1]);
+                 x[t.time_step_variable(1)], yaw[1]);
   // bank of a coordinated turn, rate-limited both ways so the attitude stays within the
   // angular-rate bound
   std::vector<double> bank(N + 1, 0.0);
@@ -372,7 +373,7 @@ void fill_result(Transcription& t, const Model& model, const Scenario& sc,
   r.time_steps = Eigen::VectorXd::Zero(N + 1);
   r.time = Eigen::VectorXd::Zero(N + 1);
   for (int k = 1; k <= N; ++k) {
-    r.time_steps[k] = x[t.time_step_variable(t.segment_of(k))];
+    r.time_steps[k] = x[t.time_step_variable(k)];
     r.time[k] = r.time[k - 1] + r.time_steps[k];
   }
   r.mission_time = r.time[N];
@@ -407,6 +408,30 @@ void fill_result(Transcription& t, const Model& model, const Scenario& sc,
   for (int i = 0; i < t.n_variables(); ++i)
     viol = std::max({viol, t.x_lower()[i] - x[i], x[i] - t.x_upper()[i]});
   r.max_violation = viol;
+}
+
+// The largest constraint violations at x, for diagnosis (print_level >= 5).
+void report_violations(Transcription& t, const std::vector<double>& x, const char* label) {
+  std::vector<double> g(t.n_constraints());
+  t.invalidate();
+  t.constraints(x.data(), g.data());
+  std::vector<std::pair<double, int>> worst;
+  for (int i = 0; i < t.n_constraints(); ++i)
+    worst.push_back({std::max(t.g_lower()[i] - g[i], g[i] - t.g_upper()[i]), i});
+  std::sort(worst.rbegin(), worst.rend());
+  int shown = 0, obstacles = 0;
+  for (const auto& [v, i] : worst) {
+    if (v <= 1e-6) break;
+    const std::string what = t.describe_constraint(i);
+    const bool is_obstacle = what.find("obstacle") != std::string::npos;
+    if (is_obstacle) ++obstacles;
+    if (shown < 8 || (is_obstacle && obstacles <= 4)) {
+      std::fprintf(stderr, "%s violation %.3e: %s\n", label, v, what.c_str());
+      ++shown;
+    }
+  }
+  std::fprintf(stderr, "%s: %d obstacle constraints violated\n", label, obstacles);
+  t.invalidate();
 }
 
 }  // namespace
@@ -505,22 +530,50 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     for (int k = 0; k <= scenario.knots; ++k)
       for (int i = 0; i < t.nx(); ++i) start[t.variable(k, i)] = warm_start->variables(i, k);
     for (int k = 1; k <= scenario.knots; ++k)
-      start[t.time_step_variable(t.segment_of(k))] = warm_start->time_steps[k];
+      start[t.time_step_variable(k)] = warm_start->time_steps[k];
   } else {
     start = initial_guess(t, model, scenario, limits);
   }
 
-  if (options.print_level >= 5) {  // where the start point is infeasible, for diagnosis
-    std::vector<double> g(t.n_constraints());
-    t.constraints(start.data(), g.data());
-    std::vector<std::pair<double, int>> worst;
-    for (int i = 0; i < t.n_constraints(); ++i)
-      worst.push_back({std::max(t.g_lower()[i] - g[i], g[i] - t.g_upper()[i]), i});
-    std::sort(worst.rbegin(), worst.rend());
-    for (int i = 0; i < 8 && i < static_cast<int>(worst.size()); ++i)
-      std::fprintf(stderr, "start violation %.3e: %s\n", worst[i].first,
-                   t.describe_constraint(worst[i].second).c_str());
+  if (std::getenv("MORPHDRONE_HESSIAN_CHECK")) {  // developers' check with random multipliers
+    const int n = t.n_variables(), m = t.n_constraints();
+    std::vector<double> lam(m), grad(n), gp(n), gm(n), jv(t.jacobian_nnz()), hv(t.hessian_nnz());
+    for (int i = 0; i < m; ++i) lam[i] = std::sin(1.0 + 7.0 * i);
+    auto lag_grad = [&](std::vector<double>& xx, std::vector<double>& g) {
+      t.invalidate();
+      t.objective_gradient(xx.data(), g.data());
+      t.jacobian(xx.data(), jv.data());
+      for (int k = 0; k < t.jacobian_nnz(); ++k)
+        g[t.jacobian_cols()[k]] += lam[t.jacobian_rows()[k]] * jv[k];
+    };
+    std::vector<double> xx = start;
+    t.invalidate();
+    t.hessian(xx.data(), 1.0, lam.data(), hv.data());
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+    for (int k = 0; k < t.hessian_nnz(); ++k) {
+      H(t.hessian_rows()[k], t.hessian_cols()[k]) += hv[k];
+      if (t.hessian_rows()[k] != t.hessian_cols()[k]) H(t.hessian_cols()[k], t.hessian_rows()[k]) += hv[k];
+    }
+    double worst = 0.0;
+    int wi = -1, wj = -1;
+    for (int j = 0; j < n; ++j) {
+      const double h = 1e-6 * std::max(1.0, std::abs(xx[j]));
+      std::vector<double> xp = xx, xm = xx;
+      xp[j] += h;
+      xm[j] -= h;
+      lag_grad(xp, gp);
+      lag_grad(xm, gm);
+      for (int i = 0; i < n; ++i) {
+        double fd = (gp[i] - gm[i]) / (2 * h);
+        double err = std::abs(fd - H(i, j)) / std::max(1.0, std::abs(fd));
+        if (err > worst) { worst = err; wi = i; wj = j; }
+      }
+    }
+    std::fprintf(stderr, "hessian check: worst relative error %.3e at (%d, %d), H %.6e\n", worst, wi, wj,
+                 wi >= 0 ? H(wi, wj) : 0.0);
+    t.invalidate();
   }
+  if (options.print_level >= 5) report_violations(t, start, "start");
   Trajectory result;
   const int attempts = options.retry ? 2 : 1;
   std::vector<double> best;
@@ -584,6 +637,7 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     if (result.success) break;
   }
   if (best.empty()) best = start;
+  if (options.print_level >= 5) report_violations(t, best, "final");
   fill_result(t, model, scenario, best, result);
   result.solve_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -24,7 +24,9 @@ class Transcription {
   int nx() const { return nx_; }
   int n_segments() const { return static_cast<int>(segment_knots_.size()); }
   int variable(int knot, int local) const { return knot * nx_ + local; }
-  int time_step_variable(int segment) const { return (N_ + 1) * nx_ + segment; }
+  // One time-step variable per knot k >= 1, chained equal within a segment: a single variable per
+  // segment would couple a whole segment's knots and ruin the banded KKT structure.
+  int time_step_variable(int knot) const { return (N_ + 1) * nx_ + knot - 1; }
   int segment_of(int knot) const { return knot_segment_[knot]; }
 
   const std::vector<double>& x_lower() const { return x_lower_; }
@@ -53,8 +55,10 @@ class Transcription {
   struct DirectRow {
     int knot, output;
   };
-  // g = phi(y_k[outputs]) with phi quadratic in three outputs: sphere |c-o|^2 - r^2, cylinder
-  // (horizontal distance)^2 - r^2, half-space n.c - d, soft target w |y - t|^2.
+  // g = phi(y_k[outputs]) of three outputs: quadratic (soft target w |y - t|^2, half-space n.c - d)
+  // or a distance (sphere |c - o| - r, cylinder: horizontal distance - r). The distance form keeps
+  // the obstacle rows' gradients of unit size and their curvature small, which the squared
+  // distance does not (it made the slalom fail to converge).
   struct Composite {
     int knot = 0;
     std::array<int, 3> outputs{};
@@ -62,6 +66,7 @@ class Transcription {
     Eigen::Vector3d center = Eigen::Vector3d::Zero(), weights = Eigen::Vector3d::Zero();
     Eigen::Vector3d linear = Eigen::Vector3d::Zero();
     double constant = 0.0;
+    bool distance = false;  // phi = sqrt(sum weights_m (y_m - center_m)^2) + constant
     std::vector<int> columns;                  // NLP variables touched (union of the rows)
     std::array<std::vector<int>, 3> row_slot;  // per output row: index into columns of each nz
     std::vector<int> jac_slot;                 // constraint composites: first Jacobian entry
@@ -73,6 +78,7 @@ class Transcription {
   void evaluate_jacobians(const double* x);
   double composite_value(const Composite& c, const Eigen::VectorXd& y) const;
   Eigen::Vector3d composite_gradient(const Composite& c, const Eigen::VectorXd& y) const;
+  Eigen::Matrix3d composite_hessian(const Composite& c, const Eigen::VectorXd& y) const;
   void add_composite(Composite c, bool is_constraint, double lower, double upper);
   int hessian_slot(int i, int j);
 
@@ -95,6 +101,7 @@ class Transcription {
   std::vector<int> direct_jac_slot_;
   std::vector<Composite> constraint_composites_, cost_composites_;
   std::vector<int> energy_knots_;
+  std::vector<int> time_step_links_;  // knots k whose dt_k - dt_{k-1} = 0 is a constraint row
 
   std::vector<int> jac_row_, jac_col_;
   std::vector<int> hess_row_, hess_col_;
