@@ -39,9 +39,12 @@ def test_wing_coefficients_are_physical(wing):
     df = build.coefficients(geo, Q, [-2.0, 0.0, 2.0, 4.0, 4.0], [0, 0, 0, 0, 20.0], [2e5] * 5)
     assert df.CL[2] > 0 and df.CL[0] < 0 and abs(df.CL[1]) < 1e-9
     assert df.CD.min() > 0
-    assert df.Cm[3] < 0  # lift acts behind the 0.172 c reference point: nose down
+    # the reference point is the centroid, 0.422 c behind the leading edge: lift acts near the
+    # quarter chord, ahead of it, so it pitches the wing nose up
+    assert df.Cm[3] > 0
     assert df.CL[4] < df.CL[3]  # sideslip unloads the wing
-    assert (df.Cm[2] - df.Cm[0]) / (df.CL[2] - df.CL[0]) == pytest.approx(-0.04, abs=0.03)
+    # dCm/dCL = x_ref - x_ac with the aerodynamic centre near the quarter chord
+    assert (df.Cm[2] - df.Cm[0]) / (df.CL[2] - df.CL[0]) == pytest.approx(0.422 - 0.25, abs=0.05)
 
 
 def test_fuselage_is_stable_in_our_convention():

@@ -3,7 +3,8 @@
 Tolerances (docs/aerodynamics.md): lift slope within 5% per aspect ratio and for the
 fuselage; zero-lift drag within 0.003; pitching-moment slopes differ by the moment reference
 point: the paper's wing C_m slope puts its reference about 0.34 c behind the leading edge, not
-at the 0.172 c centroid METHOD.md specifies (and the published code applies the moments at).
+at the wing centroid (0.172 c behind the quarter chord, 0.422 c behind the leading edge) where
+the published code and ours apply the wing's wrench.
 """
 
 from __future__ import annotations
@@ -20,10 +21,10 @@ def test_lift_slope_drag_and_moment_reference(reference_dir):
     assert np.all(np.abs(df.CLa_diff_pct) < 5.0), df[["body", "CLa_diff_pct"]]
     assert np.all(np.abs(df.CD0_diff) < 0.003), df[["body", "CD0_diff"]]
     wings = df[df.body.str.startswith("wing")]
-    # Our C_m about the centroid is nose-down with lift (a.c. behind 0.172 c) except at AR 1,
-    # where the VLM a.c. sits at the centroid; the paper's is nose-up: its reference point lies
-    # behind the a.c. Moving it explains the whole difference.
-    assert np.all(wings.Cma_ours < 0.01) and np.all(wings.Cma_paper > 0)
+    # Both C_m slopes are nose-up with lift: the reference points (ours the centroid, 0.422 c
+    # behind the leading edge) lie behind the aerodynamic centre. The paper's slope implies a
+    # reference about 0.34 c behind the leading edge; moving it explains the whole difference.
+    assert np.all(wings.Cma_ours > 0) and np.all(wings.Cma_paper > 0)
     assert np.all(np.abs(wings.x_ref_paper_implied - 0.34) < 0.03)
     assert np.all((wings.x_ac_ours > 0.17) & (wings.x_ac_ours < 0.25))
 

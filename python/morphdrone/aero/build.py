@@ -28,6 +28,8 @@ about y) and the conversion is done here, once, with morphdrone.aero.conventions
 
 from __future__ import annotations
 
+from morphdrone.design.mass import WingSection
+
 import sys
 import time
 from dataclasses import dataclass, field
@@ -107,7 +109,8 @@ class BodyGeometry:
 
 def wing_geometry(aspect_ratio: float, chord: float = 0.2) -> BodyGeometry:
     """One rectangular NACA0009 wing, span = AR * chord, reference point its centroid at
-    mid-span (0.172 c behind the leading edge, METHOD.md section 2)."""
+    mid-span: 0.172 c behind the QUARTER chord (0.422 c behind the leading edge), where the drone
+    model applies the wing's wrench (morphdrone.design.mass.wing_centroid)."""
     span = aspect_ratio * chord
     # The lift slope of low-AR wings needs spanwise resolution: 6 cosine-spaced panels put
     # AR 1 12% high, 20 or more converge to within 1% (checked up to 30).
@@ -121,7 +124,7 @@ def wing_geometry(aspect_ratio: float, chord: float = 0.2) -> BodyGeometry:
         chord * span,
         chord,
         span,
-        (0.172 * chord, span / 2, 0.0),
+        ((0.25 + WingSection().centroid) * chord, span / 2, 0.0),
         aspect_ratio=float(aspect_ratio),
     )
 

@@ -8,6 +8,8 @@ when both models put the aerodynamic centre at the same place (ours: VLM)."""
 
 from __future__ import annotations
 
+from morphdrone.design.mass import WingSection
+
 import argparse
 import sys
 from dataclasses import dataclass
@@ -75,7 +77,7 @@ def compare(reference_dir: Path = DEFAULT_REFERENCE) -> pd.DataFrame:
         ours = figures(load_shipped(body, ar), re)
         paper = figures(paper_model(reference_dir, body, ar), re)
         # Our reference point, in reference chords behind the leading edge / nose.
-        x_ref = 0.172 if body == "wing" else FUSELAGE_COM / FUSELAGE_LENGTH
+        x_ref = (0.25 + WingSection().centroid) if body == "wing" else FUSELAGE_COM / FUSELAGE_LENGTH
         x_ac = x_ref + ours.neutral_offset
         rows.append(
             {
