@@ -33,7 +33,7 @@ from morphdrone.codesign import (
     pick_index,
     run_codesign,
 )
-from morphdrone.design import Design
+from morphdrone.design import Design, load_example
 from morphdrone.design.design import WING_Y
 from morphdrone.scenarios import codesign_scenarios
 from morphdrone.store import ResultStore
@@ -104,6 +104,9 @@ def test_paper_chromosome_layout():
     assert [(j.kind, j.servomotor) for j in d.joints] == [("twist", "XD540-T270-R")]
     assert d.wing.root_placement("right").translation[1] == -WING_Y  # y is not a gene
     assert load_preset("paper").mutation_rate == pytest.approx(1 / 15)
+    for name in ("twist", "dihedral_sweep_twist"):  # the shipped examples are in the space
+        ex = load_example(name)
+        assert space.decode(space.encode(ex)).design_id() == ex.design_id()
 
 
 def test_canonical_form():
@@ -404,11 +407,12 @@ REAL = {
     "scenarios": [SCENARIO],
     "solver": {"max_iterations": 150, "max_cpu_time": 20, "retry": False},
     "warm_start": True,
-    "design_space": {"x": [-0.35], "z": [-0.02], "roll": [8], "pitch": [-6], "yaw": [4],
+    # around the shipped example "twist", which flies this mission
+    "design_space": {"x": [-0.35], "z": [0.02], "roll": [6], "pitch": [-6], "yaw": [2],
                      "chord": [0.2], "aspect_ratio": [4.0, 4.5], "joint_kinds": ["twist"],
-                     "joint_slots": 1, "servomotors": ["XL330-M288-T"],
-                     "propulsion_units": ["T-motor LF40 5150 prop"],
-                     "controller_weights": [20, 50]},
+                     "joint_slots": 1, "servomotors": ["XC330-M181-T"],
+                     "propulsion_units": ["Hypetrain Blaster 2207 2450Kv Gemfan 5040"],
+                     "controller_weights": [10, 20]},
 }  # fmt: skip
 
 

@@ -352,6 +352,30 @@ class DesignSpace:
             raise CodesignError(f"chromosome {c}: {exc}") from exc
         return dataclasses.replace(design, name=f"cd_{design.design_id()}")
 
+    def encode(self, design: Design) -> list[int]:
+        """The canonical chromosome of a design (e.g. a shipped example); CodesignError naming
+        the first parameter that is not in this design space."""
+
+        def index(values: Sequence[Any], value: Any, what: str) -> int:
+            for i, v in enumerate(values):
+                if v == value or (isinstance(v, float) and abs(v - value) < 1e-9):
+                    return i
+            raise CodesignError(f"{what} = {value!r} is not in the design space ({list(values)})")
+
+        c = [index(self.wing[n], getattr(design.wing, n), f"wing.{n}") for n in WING_GENES]
+        if len(design.joints) > self.joint_slots:
+            raise CodesignError(
+                f"design has {len(design.joints)} joints, the design space {self.joint_slots} slots"
+            )
+        for j in design.joints:
+            c += [index(self.joint_kinds, j.kind, "joint kind"),
+                  index(self.servomotors, j.servomotor, "servomotor")]  # fmt: skip
+        for _ in range(self.joint_slots - len(design.joints)):
+            c += [index(self.joint_kinds, FIXED, "joint kind"), 0]
+        c.append(index(self.propulsion_units, design.propulsion_unit, "propulsion_unit"))
+        c.append(index(self.controller_weights, design.controller_weight, "controller_weight"))
+        return self.canonical(c)
+
     def describe(self, chromosome: Sequence[int]) -> dict[str, Any]:
         """Readable gene values (for the CSV of the front)."""
         d = self.decode(chromosome)

@@ -1,0 +1,240 @@
+"""Benchmark of the co-design search (issue #7). Four parts, each printing medians:
+
+  throughput  a short real search (2 local workers): trajectory optimisations (TOs) and design
+              evaluations per hour, median TO wall time, and the projected time of the paper
+              preset (100 x 100 over 5 scenarios; the paper evaluated ~6400 designs = 32000 TOs)
+  warm        warm start from a parent's trajectory vs a cold start, on (parent, mutated child)
+              pairs with the same joint count: median solve time, iterations, success
+  dask        parallel efficiency of 2 Dask LocalCluster workers vs 1 on the same batch of TOs
+  overhead    the search machinery alone (closed-form surrogate evaluator): seconds per generation
+
+    PYTHONPATH=python python bench/bench_codesign.py                       # all, a few minutes
+    PYTHONPATH=python python bench/bench_codesign.py --part warm --pairs 6
+    PYTHONPATH=python python bench/bench_codesign.py --part throughput \
+        --scenario slalom:v=10,pitch=0
+
+The default scenario is one of the five co-design slaloms and the solver options are the presets'
+(60 s CPU time per attempt), so the projection is for the real search; a design that cannot fly
+the slalom costs up to the CPU-time limit (or two attempts). Pass --scenario validation:... for a
+short mission. The machine is shared: the load average is printed with the figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import os
+import random
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+from morphdrone.codesign import (
+    Candidate,
+    CodesignError,
+    DesignSpace,
+    RunConfig,
+    evaluate,
+    load_preset,
+    run_codesign,
+)
+from morphdrone.design import example_names, load_example
+from morphdrone.scenarios import load_scenario
+from morphdrone.solver import SolveOptions, solve
+from morphdrone.store import ResultStore
+from morphdrone.sweep import Task, run_sweep
+
+PAPER_TOS = 32000  # paper VI.A: ~6400 designs x 5 scenarios per run
+SPACE: dict = {}  # the paper's design space (random designs, as early in a search)
+
+
+def med(xs: list[float]) -> float:
+    return statistics.median(xs) if xs else float("nan")
+
+
+def load() -> str:
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def config(args: argparse.Namespace, **over) -> RunConfig:
+    data = {
+        "name": "bench",
+        "population": args.population,
+        "generations": args.generations,
+        "seed": args.seed,
+        "scenarios": [args.scenario],
+        "solver": {"max_cpu_time": args.max_cpu_time},
+        "design_space": SPACE,
+    }
+    data.update(over)
+    return RunConfig.from_dict(data)
+
+
+def part_throughput(args: argparse.Namespace, tmp: Path) -> None:
+    cfg = config(args)
+    print(f"\n[throughput] population {cfg.population} x {cfg.generations} generations, "
+          f"scenario {args.scenario}, 2 local workers, warm start on")  # fmt: skip
+    res = run_codesign(cfg, tmp / "throughput", workers=2, progress=args.progress)
+    rows = ResultStore(tmp / "throughput" / "results.sqlite").results()
+    s = res.extra
+    tos = s["solves"]
+    hours = res.wall_time / 3600
+    per_gen = [r.solved / r.wall_time * 3600 for r in res.history if r.solved]
+    times = [r["solve_time"] for r in rows]
+    ok = sum(r["success"] for r in rows)
+    print(f"  {tos} TOs ({ok} succeeded), {s['looked_up']} looked up, {s['evaluated_designs']} "
+          f"designs in {res.wall_time:.1f} s")  # fmt: skip
+    print(
+        f"  median TO wall time {med(times):.2f} s (per worker), "
+        f"TOs per hour {tos / hours:.0f} (median over generations {med(per_gen):.0f})"
+    )
+    n_s = 5
+    print(f"  design evaluations per hour with {n_s} scenarios each: {tos / hours / n_s:.0f}")
+    proj = PAPER_TOS / (tos / hours)
+    print(f"  projected paper preset ({PAPER_TOS} TOs like the paper's runs) with 2 workers: "
+          f"{proj:.1f} h ({proj / 24:.1f} days); quick preset (<= 840 TOs): "
+          f"{840 / (tos / hours) * 60:.0f} min")  # fmt: skip
+
+
+def _pairs(args: argparse.Namespace) -> list[tuple]:
+    """(parent, child) designs with the same joints: the parent is a shipped example that flies
+    (or one wing/psi gene away from it), the child 1-2 further wing/psi genes away (a mutation
+    as the search makes them; random designs of the full space mostly fail to fly)."""
+    space = DesignSpace.paper()
+    bases = []
+    for name in example_names():
+        try:
+            bases.append(space.encode(load_example(name)))
+        except CodesignError:  # an example off the paper's grid
+            continue
+    rng = random.Random(args.seed)
+    genes = [0, 1, 2, 3, 4, 5, 6, space.n_genes - 1]  # wing and psi: the joint count stays
+    out = []
+    while len(out) < args.pairs:
+        parent = list(bases[len(out) % len(bases)])
+        if len(out) >= len(bases):
+            g = rng.choice(genes)
+            parent[g] = rng.randint(0, space.upper[g])
+        child = list(parent)
+        for g in rng.sample(genes, rng.randint(1, 2)):
+            child[g] = rng.randint(0, space.upper[g])
+        if child != parent:
+            out.append((space.decode(parent), space.decode(child)))
+    return out
+
+
+def part_warm(args: argparse.Namespace) -> None:
+    scenario = load_scenario(args.scenario)
+    opts = SolveOptions(max_cpu_time=args.max_cpu_time)
+    print(
+        f"\n[warm] {args.pairs} (parent, mutated child) pairs, scenario {args.scenario}, "
+        "one process"
+    )
+    cold_t, warm_t, cold_it, warm_it, cold_ok, warm_ok, d_energy = [], [], [], [], 0, 0, []
+    used = 0
+    for parent, child in _pairs(args):
+        p = solve(parent, scenario, opts)
+        if not p.success:
+            continue  # only successful trajectories are kept as warm starts by the search
+        used += 1
+        c = solve(child, scenario, opts)
+        w = solve(child, scenario, opts, warm_start=p)
+        cold_t.append(c.solve_time)
+        warm_t.append(w.solve_time)
+        cold_it.append(c.iterations)
+        warm_it.append(w.iterations)
+        cold_ok += c.success
+        warm_ok += w.success
+        if c.success and w.success:
+            d_energy.append(abs(w.energy - c.energy) / c.energy)
+        print(f"  pair {used}: cold {c.solve_time:6.2f} s {c.iterations:4d} it "
+              f"{'ok ' if c.success else 'FAIL'} | warm {w.solve_time:6.2f} s {w.iterations:4d} it "
+              f"{'ok' if w.success else 'FAIL'}")  # fmt: skip
+    if not used:
+        print("  no parent solved; nothing to compare")
+        return
+    print(f"  {used} pairs with a solved parent: median solve time cold {med(cold_t):.2f} s, "
+          f"warm {med(warm_t):.2f} s (median ratio "
+          f"{med([w / c for w, c in zip(warm_t, cold_t, strict=True)]):.2f}); iterations "
+          f"{med(cold_it):.0f} vs {med(warm_it):.0f}; success {cold_ok}/{used} vs "
+          f"{warm_ok}/{used}; median |energy difference| "
+          f"{100 * med(d_energy):.2f} %")  # fmt: skip
+
+
+def part_dask(args: argparse.Namespace, tmp: Path) -> None:
+    from distributed import LocalCluster
+
+    cfg = config(args, warm_start=False)
+    space = cfg.design_space
+    scenario = load_scenario(args.scenario)
+    rng = random.Random(args.seed + 1)
+    designs = []
+    while len(designs) < args.tasks:
+        d = space.decode([rng.randint(0, up) for up in space.upper])
+        if d.design_id() not in {x.design_id() for x in designs}:
+            designs.append(d)
+    tasks = [Task(Candidate(d), scenario, d.design_id(), scenario.scenario_id()) for d in designs]
+    opts = dataclasses.replace(cfg, warm_start=False).sweep_options()
+    print(
+        f"\n[dask] {len(tasks)} TOs of distinct designs, scenario {args.scenario}, "
+        "LocalCluster (processes, 1 thread each)"
+    )
+    wall = {}
+    for n in (1, 2):
+        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                          dashboard_address=None) as cluster:  # fmt: skip
+            store = ResultStore(tmp / f"dask{n}.sqlite")
+            t0 = time.perf_counter()
+            summary = run_sweep(tasks, evaluate, store, scheduler=cluster, progress=False,
+                                options=opts)  # fmt: skip
+            wall[n] = time.perf_counter() - t0
+            solve_times = [r["solve_time"] for r in store.results()]
+            print(f"  {n} worker(s): {wall[n]:.1f} s wall, {summary.succeeded}/{summary.total} "
+                  f"succeeded, median TO {med(solve_times):.2f} s, "
+                  f"sum of TOs {sum(solve_times):.1f} s")  # fmt: skip
+    print(
+        f"  speed-up {wall[1] / wall[2]:.2f}, parallel efficiency "
+        f"{wall[1] / (2 * wall[2]):.0%} (2 cores shared with other work; load {load()})"
+    )
+
+
+def part_overhead(args: argparse.Namespace, tmp: Path) -> None:
+    cfg = config(args, evaluator="surrogate", population=24, generations=4)
+    print("\n[overhead] surrogate evaluator, population 24 x 4 generations, 2 local workers")
+    res = run_codesign(cfg, tmp / "overhead", workers=2, progress=False)
+    per_gen = [r.wall_time for r in res.history]
+    print(f"  median {med(per_gen):.2f} s per generation (worker start-up, store, selection); "
+          f"x {load_preset('paper').generations + 1} generations = "
+          f"{med(per_gen) * 101 / 60:.1f} min of a paper run")  # fmt: skip
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap.add_argument("--part", choices=("all", "throughput", "warm", "dask", "overhead"),
+                    default="all")  # fmt: skip
+    ap.add_argument("--scenario", default="slalom:v=10,pitch=0")
+    ap.add_argument("--population", type=int, default=4)
+    ap.add_argument("--generations", type=int, default=1)
+    ap.add_argument("--pairs", type=int, default=4, help="warm-start pairs")
+    ap.add_argument("--tasks", type=int, default=4, help="TOs per Dask measurement")
+    ap.add_argument("--max-cpu-time", type=float, default=60.0, help="per solve attempt [s]")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--progress", action="store_true", help="show the search's progress bars")
+    args = ap.parse_args()
+    print(f"bench_codesign: scenario {args.scenario}, max CPU time {args.max_cpu_time:g} s, "
+          f"load average {load()}")  # fmt: skip
+    with tempfile.TemporaryDirectory(prefix="bench_codesign_") as d:
+        tmp = Path(d)
+        if args.part in ("all", "overhead"):
+            part_overhead(args, tmp)
+        if args.part in ("all", "warm"):
+            part_warm(args)
+        if args.part in ("all", "dask"):
+            part_dask(args, tmp)
+        if args.part in ("all", "throughput"):
+            part_throughput(args, tmp)
+
+
+if __name__ == "__main__":
+    main()
