@@ -219,7 +219,7 @@ def test_run_file_preset_override_and_round_trip(tmp_path):
 def test_crossover_cuts_at_group_boundaries(tmp_path):
     cfg = RunConfig.from_dict(surrogate_config(crossover_probability=1.0, mutation_probability=0))
     run = CodesignRun(cfg, tmp_path, progress=False)
-    random.seed(5)
+    random.seed(5)  # outside run(), the operators draw from the global `random`
     pop = [run.new_individual() for _ in range(8)]
     for i, ind in enumerate(pop):
         ind.fitness.values = (float(i), float(8 - i))  # one front, so DCD uses crowding
@@ -286,6 +286,19 @@ def test_same_seed_same_front(tmp_path, reference_run):
     # 1 or 2 workers: the order in which results arrive does not matter
     assert final_state(tmp_path / "r0") == reference_run
     assert final_state(tmp_path / "r1")[1] != reference_run[1]
+
+
+def test_dask_scheduler_same_front(tmp_path, reference_run):
+    # in-process workers: Dask draws from the global `random` while the search runs; the
+    # search keeps its own random state, so the front is the same
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+                      dashboard_address=None) as cluster:  # fmt: skip
+        res = run_codesign(RunConfig.from_dict(surrogate_config()), tmp_path / "dask",
+                           scheduler=cluster, progress=False)  # fmt: skip
+    assert final_state(tmp_path / "dask") == reference_run
+    assert res.extra["solves"] == res.extra["stored_results"]
 
 
 def _env() -> dict:

@@ -19,12 +19,14 @@ Run folder: run.yaml (the resolved run file), results.sqlite, checkpoints/, traj
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import os
 import pickle
 import random
 import sys
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -147,6 +149,31 @@ class CodesignRun:
         self.store = _ReportingStore(self.out_dir / "results.sqlite")
         self.history: list[GenerationRecord] = []
         self._designs: dict[str, Any] = {}
+        self._random_state: Any = None  # the search's own stream of `random` and numpy numbers
+        self._numpy_state: Any = None
+
+    @contextlib.contextmanager
+    def _search_random(self) -> Iterator[None]:
+        """Swap the search's random states in for DEAP's operators (which use the global `random`)
+        and out again, so that nothing else drawing from `random` meanwhile (Dask in this
+        process, the store's retry jitter) changes the search's numbers."""
+        outside = random.getstate(), np.random.get_state()
+        random.setstate(self._random_state)
+        np.random.set_state(self._numpy_state)
+        try:
+            yield
+        finally:
+            self._random_state, self._numpy_state = random.getstate(), np.random.get_state()
+            random.setstate(outside[0])
+            np.random.set_state(outside[1])
+
+    def seed(self, seed: int) -> None:
+        outside = random.getstate(), np.random.get_state()
+        random.seed(seed)
+        np.random.seed(seed)
+        self._random_state, self._numpy_state = random.getstate(), np.random.get_state()
+        random.setstate(outside[0])
+        np.random.set_state(outside[1])
 
     # ---- individuals ------------------------------------------------------------------------
 
@@ -299,8 +326,8 @@ class CodesignRun:
             "generation": generation,
             "config_hash": self.config.config_hash(),
             "population": population,
-            "random_state": random.getstate(),
-            "numpy_state": np.random.get_state(),
+            "random_state": self._random_state,
+            "numpy_state": self._numpy_state,
             "history": self.history,
             "results": self.store.count(),
         }
@@ -346,24 +373,24 @@ class CodesignRun:
         if state is not None:
             population: list[Individual] = state["population"]
             self.history = list(state["history"])
-            random.setstate(state["random_state"])
-            np.random.set_state(state["numpy_state"])
+            self._random_state, self._numpy_state = state["random_state"], state["numpy_state"]
             for ind in population:
                 self._identify(ind)
             start = resumed_from = int(state["generation"])
             if self.progress:
                 print(f"resuming {self.out_dir} after generation {start}", file=sys.stderr)
         else:
-            random.seed(cfg.seed)
-            np.random.seed(cfg.seed)
-            population = [self.new_individual() for _ in range(cfg.population)]
+            self.seed(cfg.seed)
+            with self._search_random():
+                population = [self.new_individual() for _ in range(cfg.population)]
             rec = self.evaluate(population, 0)
             population = tools.selNSGA2(population, cfg.population)  # sets crowding distances
             self.record(rec, population)
             self.save_checkpoint(0, population)
             start = 0
         for gen in range(start + 1, cfg.generations + 1):
-            offspring = self.variation(population)
+            with self._search_random():
+                offspring = self.variation(population)
             rec = self.evaluate(offspring, gen)
             population = tools.selNSGA2(population + offspring, cfg.population)
             self.record(rec, population)
