@@ -129,6 +129,7 @@ PYBIND11_MODULE(_core, m) {
   MD_FIELD(iterations);
   MD_FIELD(attempts);
   MD_FIELD(solve_time);
+  MD_FIELD(function_time);
   MD_FIELD(objective);
   MD_FIELD(mission_time);
   MD_FIELD(energy);

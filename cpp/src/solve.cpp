@@ -26,6 +26,14 @@ void check_finite(const Eigen::MatrixXd& v, const std::string& field) {
   if (!v.allFinite()) throw std::invalid_argument(field_error(field, "has NaN or infinite values"));
 }
 
+struct ScopedTimer {
+  double& total;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+  ~ScopedTimer() {
+    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+};
+
 // Ipopt TNLP over a Transcription.
 class Nlp : public Ipopt::TNLP {
  public:
@@ -55,16 +63,19 @@ class Nlp : public Ipopt::TNLP {
     return true;
   }
   bool eval_f(Index, const Number* x, bool new_x, Number& f) override {
+    ScopedTimer timer{eval_seconds_};
     if (new_x) t_.invalidate();
     f = t_.objective(x);
     return std::isfinite(f);
   }
   bool eval_grad_f(Index, const Number* x, bool new_x, Number* g) override {
+    ScopedTimer timer{eval_seconds_};
     if (new_x) t_.invalidate();
     t_.objective_gradient(x, g);
     return true;
   }
   bool eval_g(Index, const Number* x, bool new_x, Index m, Number* g) override {
+    ScopedTimer timer{eval_seconds_};
     if (new_x) t_.invalidate();
     t_.constraints(x, g);
     for (Index i = 0; i < m; ++i)
@@ -80,6 +91,7 @@ class Nlp : public Ipopt::TNLP {
       }
       return true;
     }
+    ScopedTimer timer{eval_seconds_};
     if (new_x) t_.invalidate();
     t_.jacobian(x, values);
     return true;
@@ -93,6 +105,7 @@ class Nlp : public Ipopt::TNLP {
       }
       return true;
     }
+    ScopedTimer timer{eval_seconds_};
     if (new_x) t_.invalidate();
     t_.hessian(x, obj_factor, lambda, values);
     return true;
@@ -106,6 +119,7 @@ class Nlp : public Ipopt::TNLP {
 
   std::vector<double> solution_;
   double objective_ = 0.0;
+  double eval_seconds_ = 0.0;  // wall time in our callbacks (generated functions and assembly)
 
  private:
   Transcription& t_;
@@ -616,6 +630,7 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     Ipopt::SmartPtr<Nlp> nlp = new Nlp(t, start);
     Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
     result.attempts = attempt + 1;
+    result.function_time += nlp->eval_seconds_;
     result.status = static_cast<int>(status);
     if (Ipopt::IsValid(app->Statistics())) result.iterations += app->Statistics()->IterationCount();
     result.success = status == Ipopt::Solve_Succeeded;

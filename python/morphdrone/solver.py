@@ -71,7 +71,8 @@ _ARRAYS = (
     "air_velocity", "aero_coefficients", "power", "joint_energy", "variables",
 )  # fmt: skip
 _SCALARS = (
-    "success", "status", "status_text", "iterations", "attempts", "solve_time", "objective",
+    "success", "status", "status_text", "iterations", "attempts", "solve_time", "function_time",
+    "objective",
     "mission_time", "energy", "propeller_energy", "max_violation",
 )  # fmt: skip
 
@@ -87,6 +88,7 @@ class Trajectory:
     iterations: int
     attempts: int
     solve_time: float
+    function_time: float
     objective: float
     mission_time: float
     energy: float

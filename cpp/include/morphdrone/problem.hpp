@@ -93,7 +93,8 @@ struct Trajectory {
   std::string status_text;
   int iterations = 0;
   int attempts = 0;
-  double solve_time = 0.0;  // wall time [s], all attempts
+  double solve_time = 0.0;     // wall time [s], all attempts
+  double function_time = 0.0;  // of which in function evaluations and their assembly [s]
   double objective = 0.0;
   double mission_time = 0.0;
   double energy = 0.0;  // propeller + joints [J]

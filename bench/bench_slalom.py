@@ -1,0 +1,106 @@
+"""Benchmark: one trajectory optimisation of the paper's slalom (METHOD.md §5: d = 20 m, r = 4 m,
+90 knots, 10 m/s, pitch 0) per design, one solve at a time on one core.
+
+For the published designs opt1-opt4 (read from ../shared/reference/designs when present) and the
+shipped example designs with 1, 2 and 3 joints per wing; with our shipped aerodynamic models and,
+when ../shared/reference/aero is present, with the paper's tables fitted by our tool. Prints the
+median wall time over the repeats, the time in our function evaluations, iterations, status,
+mission time and energy, and the published code's figures measured on a machine like this one
+(METHOD.md §7).
+
+    python bench/bench_slalom.py [--repeats 5] [--aero ours paper] [--designs opt1 twist ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import statistics
+import sys
+import tempfile
+from pathlib import Path
+
+SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "reference"
+PUBLISHED = {  # METHOD.md §7: wall time [s], mission time [s], energy [J]
+    "opt1": (20.3, 6.36, 67.4),
+    "opt2": (15.3, 5.97, 86.8),
+    "opt3": (22.4, 5.49, 121.3),
+    "opt4": (21.2, 5.09, 151.9),
+}
+EXAMPLES = {"twist": 1, "sweep_twist": 2, "dihedral_sweep_twist": 3}
+
+
+def paper_models(folder: Path) -> dict:
+    """The paper's tables (../shared/reference/aero) fitted by our identification."""
+    import pandas as pd
+
+    from morphdrone.aero import fit_database
+    from morphdrone.aero.conventions import from_paper
+
+    out = {}
+    for csv in sorted((SHARED / "aero").glob("*.csv")):
+        if csv.name.startswith("fixed_wing"):
+            continue
+        body = "fuselage" if csv.name.startswith("fuselage") else "wing"
+        ar = None if body == "fuselage" else float(csv.stem.split("_ar")[1])
+        model = fit_database(from_paper(pd.read_csv(csv)), body=body, aspect_ratio=ar)
+        path = folder / f"{csv.stem}.yaml"
+        model.to_yaml(path)
+        out[(body, ar)] = path
+    return out
+
+
+def designs(names: list[str]):
+    from morphdrone.design import Design, load_example
+
+    for name in names:
+        if name in PUBLISHED:
+            urdf = SHARED / "designs" / f"{name}.urdf"
+            if not urdf.exists():
+                print(f"skip {name}: {urdf} not found", file=sys.stderr)
+                continue
+            yield name, Design.from_urdf(urdf, urdf.with_suffix(".toml"))
+        else:
+            yield name, load_example(name)
+
+
+def main() -> None:
+    from morphdrone.design import AeroModels
+    from morphdrone.solver import SolveOptions, solve
+
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--aero", nargs="*", default=["ours", "paper"])
+    parser.add_argument("--designs", nargs="*", default=[*PUBLISHED, *EXAMPLES])
+    parser.add_argument("--scenario", default="slalom:v=10,pitch=0")
+    args = parser.parse_args()
+    tmp = tempfile.TemporaryDirectory()
+    fitted = paper_models(Path(tmp.name)) if "paper" in args.aero and SHARED.exists() else {}
+    print(f"scenario {args.scenario}, {args.repeats} solves each, medians")
+    print("design | joints/wing | aero | success | status | iterations | wall [s] | "
+          "in functions [s] | mission time [s] | energy [J] | published: wall, time, energy")  # fmt: skip
+    for name, design in designs(args.designs):
+        for aero in args.aero:
+            if aero == "paper":
+                if not fitted:
+                    continue
+                wing = fitted.get(("wing", float(design.wing.aspect_ratio)))
+                if wing is None:
+                    continue
+                design = dataclasses.replace(
+                    design, aero_models=AeroModels(fuselage=str(fitted[("fuselage", None)]),
+                                                   wing=str(wing)))  # fmt: skip
+            runs = [solve(design, args.scenario, SolveOptions()) for _ in range(args.repeats)]
+            last = runs[-1]
+            wall = statistics.median(r.solve_time for r in runs)
+            fun = statistics.median(r.function_time for r in runs)
+            pub = PUBLISHED.get(name)
+            pub_text = f"{pub[0]:.1f} s, {pub[1]:.2f} s, {pub[2]:.1f} J" if pub else "-"
+            print(f"{name} | {len(design.joints)} | {aero} | "
+                  f"{sum(r.success for r in runs)}/{len(runs)} | {last.status_text} | "
+                  f"{last.iterations} | {wall:.3f} | {fun:.3f} | {last.mission_time:.3f} | "
+                  f"{last.energy:.1f} | {pub_text}", flush=True)  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
