@@ -156,6 +156,9 @@ PYBIND11_MODULE(_core, m) {
   MD_FIELD(aero_coefficients);
   MD_FIELD(power);
   MD_FIELD(variables);
+  MD_FIELD(constraint_multipliers);
+  MD_FIELD(bound_multipliers_lower);
+  MD_FIELD(bound_multipliers_upper);
 #undef MD_FIELD
 
   // The per-knot function of the optimiser and its derivatives, dense, for tests and tools.

@@ -57,9 +57,18 @@ class Nlp : public Ipopt::TNLP {
     (void)m;
     return true;
   }
-  bool get_starting_point(Index n, bool init_x, Number* x, bool, Number*, Number*, Index, bool,
-                          Number*) override {
+  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_L, Number* z_U,
+                          Index m, bool init_lambda, Number* lambda) override {
     if (init_x) std::copy(start_.begin(), start_.begin() + n, x);
+    if (init_z || init_lambda) {  // warm start: multipliers of a previous solution
+      if (static_cast<Index>(z_lower_.size()) != n || static_cast<Index>(lambda_.size()) != m)
+        return false;
+      if (init_z) {
+        std::copy(z_lower_.begin(), z_lower_.end(), z_L);
+        std::copy(z_upper_.begin(), z_upper_.end(), z_U);
+      }
+      if (init_lambda) std::copy(lambda_.begin(), lambda_.end(), lambda);
+    }
     return true;
   }
   bool eval_f(Index, const Number* x, bool new_x, Number& f) override {
@@ -110,12 +119,19 @@ class Nlp : public Ipopt::TNLP {
     t_.hessian(x, obj_factor, lambda, values);
     return true;
   }
-  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number*,
-                         const Number*, Index, const Number*, const Number*, Number obj,
-                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L,
+                         const Number* z_U, Index m, const Number*, const Number* lambda,
+                         Number obj, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {
     solution_.assign(x, x + n);
+    z_lower_.assign(z_L, z_L + n);
+    z_upper_.assign(z_U, z_U + n);
+    lambda_.assign(lambda, lambda + m);
     objective_ = obj;
   }
+
+  // multipliers: set before a warm start, filled by finalize_solution
+  std::vector<double> z_lower_, z_upper_, lambda_;
 
   std::vector<double> solution_;
   double objective_ = 0.0;
@@ -538,8 +554,10 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
   const auto t0 = std::chrono::steady_clock::now();
   Transcription t(model, scenario, limits, options);
   std::vector<double> start;
+  bool start_from_guess = true;
   if (warm_start && warm_start->variables.rows() == t.nx() &&
       warm_start->variables.cols() == scenario.knots + 1) {
+    start_from_guess = false;
     start.assign(t.n_variables(), 0.0);
     for (int k = 0; k <= scenario.knots; ++k)
       for (int i = 0; i < t.nx(); ++i) start[t.variable(k, i)] = warm_start->variables(i, k);
@@ -627,7 +645,28 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
       result.status_text = "Ipopt initialisation failed (bad option?)";
       break;
     }
+    if (attempt > 0 && !start_from_guess) {  // the warm start failed: retry from our guess
+      start = initial_guess(t, model, scenario, limits);
+      start_from_guess = true;
+    }
     Ipopt::SmartPtr<Nlp> nlp = new Nlp(t, start);
+    const bool warm = attempt == 0 && warm_start &&
+                      warm_start->constraint_multipliers.size() == t.n_constraints() &&
+                      warm_start->bound_multipliers_lower.size() == t.n_variables() &&
+                      !start_from_guess;
+    if (warm) {  // a primal-dual warm start near a solution: keep close to it
+      nlp->z_lower_.assign(warm_start->bound_multipliers_lower.data(),
+                           warm_start->bound_multipliers_lower.data() + t.n_variables());
+      nlp->z_upper_.assign(warm_start->bound_multipliers_upper.data(),
+                           warm_start->bound_multipliers_upper.data() + t.n_variables());
+      nlp->lambda_.assign(warm_start->constraint_multipliers.data(),
+                          warm_start->constraint_multipliers.data() + t.n_constraints());
+      o.SetStringValue("warm_start_init_point", "yes");
+      o.SetNumericValue("mu_init", 1e-4);
+      o.SetNumericValue("warm_start_bound_push", 1e-6);
+      o.SetNumericValue("warm_start_mult_bound_push", 1e-6);
+      o.SetNumericValue("warm_start_slack_bound_push", 1e-6);
+    }
     Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
     result.attempts = attempt + 1;
     result.function_time += nlp->eval_seconds_;
@@ -637,6 +676,9 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     if (!nlp->solution_.empty()) {
       best = nlp->solution_;
       result.objective = nlp->objective_;
+      result.bound_multipliers_lower = Eigen::Map<Eigen::VectorXd>(nlp->z_lower_.data(), nlp->z_lower_.size());
+      result.bound_multipliers_upper = Eigen::Map<Eigen::VectorXd>(nlp->z_upper_.data(), nlp->z_upper_.size());
+      result.constraint_multipliers = Eigen::Map<Eigen::VectorXd>(nlp->lambda_.data(), nlp->lambda_.size());
     }
     switch (status) {
       case Ipopt::Solve_Succeeded: result.status_text = "Solve_Succeeded"; break;

@@ -29,7 +29,7 @@ class SolveOptions:
     controller_weight: float | None = None
     tolerance: float = 1e-6
     acceptable_tolerance: float = 1e-4
-    max_iterations: int = 1000
+    max_iterations: int = 500
     max_cpu_time: float = 60.0
     linear_solver: str = "mumps"
     print_level: int = 0
@@ -69,6 +69,7 @@ _ARRAYS = (
     "joint_torques", "joint_torque_rates", "position", "velocity", "acceleration", "quaternion",
     "angular_velocity", "angular_acceleration", "thrust", "thrust_rate", "aero_angles",
     "air_velocity", "aero_coefficients", "power", "joint_energy", "variables",
+    "constraint_multipliers", "bound_multipliers_lower", "bound_multipliers_upper",
 )  # fmt: skip
 _SCALARS = (
     "success", "status", "status_text", "iterations", "attempts", "solve_time", "function_time",
@@ -115,6 +116,9 @@ class Trajectory:
     power: np.ndarray
     joint_energy: np.ndarray
     variables: np.ndarray
+    constraint_multipliers: np.ndarray
+    bound_multipliers_lower: np.ndarray
+    bound_multipliers_upper: np.ndarray
     meta: dict = field(default_factory=dict)
 
     @classmethod

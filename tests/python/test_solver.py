@@ -9,7 +9,7 @@ from morphdrone.design import load_example
 from morphdrone.scenarios import Checkpoint, InitialState, Scenario, Sphere, Target
 from morphdrone.solver import SolveOptions, Trajectory, core_scenario, solve
 
-DESIGN = "sweep_twist"
+DESIGN = "twist"
 MISSION = "validation:d=30,gamma=10,r=0,v=10,pitch=0"
 
 

@@ -77,7 +77,7 @@ struct SolveOptions {
   double controller_weight = 20.0;  // psi: cost = psi * time + energy
   double tolerance = 1e-6;
   double acceptable_tolerance = 1e-4;
-  int max_iterations = 1000;
+  int max_iterations = 500;
   double max_cpu_time = 60.0;  // [s] per attempt
   std::string linear_solver = "mumps";
   int print_level = 0;
@@ -112,6 +112,9 @@ struct Trajectory {
   Eigen::MatrixXd air_velocity, aero_coefficients;
   Eigen::MatrixXd power;  // (1 + nj) x (N+1): propeller, joints [W]
   Eigen::MatrixXd variables;  // raw knot variables, nx x (N+1), for warm starts
+  // Ipopt's multipliers at the returned point, for primal-dual warm starts of the same problem
+  // structure (same joint count, knots, checkpoints and obstacles)
+  Eigen::VectorXd constraint_multipliers, bound_multipliers_lower, bound_multipliers_upper;
 };
 
 // Throws std::invalid_argument, naming the field, for a scenario or limits that cannot be solved
