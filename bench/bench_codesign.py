@@ -22,6 +22,7 @@ short mission. The machine is shared: the load average is printed with the figur
 from __future__ import annotations
 
 import argparse
+import collections
 import dataclasses
 import os
 import random
@@ -39,7 +40,7 @@ from morphdrone.codesign import (
     load_preset,
     run_codesign,
 )
-from morphdrone.design import example_names, load_example
+from morphdrone.design import load_example
 from morphdrone.scenarios import load_scenario
 from morphdrone.solver import SolveOptions, solve
 from morphdrone.store import ResultStore
@@ -64,7 +65,7 @@ def config(args: argparse.Namespace, **over) -> RunConfig:
         "generations": args.generations,
         "seed": args.seed,
         "scenarios": [args.scenario],
-        "solver": {"max_cpu_time": args.max_cpu_time},
+        "solver": {"max_cpu_time": args.max_cpu_time, "max_iterations": args.max_iterations},
         "design_space": SPACE,
     }
     data.update(over)
@@ -89,6 +90,13 @@ def part_throughput(args: argparse.Namespace, tmp: Path) -> None:
         f"  median TO wall time {med(times):.2f} s (per worker), "
         f"TOs per hour {tos / hours:.0f} (median over generations {med(per_gen):.0f})"
     )
+    statuses = collections.Counter(r["status"] for r in rows)
+    print("  statuses: " + ", ".join(f"{k} {v}" for k, v in statuses.most_common()))
+    ok_t = [r["solve_time"] for r in rows if r["success"]]
+    bad_t = [r["solve_time"] for r in rows if not r["success"]]
+    warm = [r for r in rows if r["extra"].get("warm_started")]
+    print(f"  median TO wall time: succeeded {med(ok_t):.2f} s, failed {med(bad_t):.2f} s; "
+          f"{len(warm)} warm-started ({sum(r['success'] for r in warm)} succeeded)")  # fmt: skip
     n_s = 5
     print(f"  design evaluations per hour with {n_s} scenarios each: {tos / hours / n_s:.0f}")
     proj = PAPER_TOS / (tos / hours)
@@ -103,11 +111,11 @@ def _pairs(args: argparse.Namespace) -> list[tuple]:
     as the search makes them; random designs of the full space mostly fail to fly)."""
     space = DesignSpace.paper()
     bases = []
-    for name in example_names():
+    for name in args.parents.split(","):
         try:
             bases.append(space.encode(load_example(name)))
-        except CodesignError:  # an example off the paper's grid
-            continue
+        except CodesignError as exc:  # an example off the paper's grid
+            raise SystemExit(f"--parents {name}: {exc}") from None
     rng = random.Random(args.seed)
     genes = [0, 1, 2, 3, 4, 5, 6, space.n_genes - 1]  # wing and psi: the joint count stays
     out = []
@@ -126,7 +134,7 @@ def _pairs(args: argparse.Namespace) -> list[tuple]:
 
 def part_warm(args: argparse.Namespace) -> None:
     scenario = load_scenario(args.scenario)
-    opts = SolveOptions(max_cpu_time=args.max_cpu_time)
+    opts = SolveOptions(max_cpu_time=args.max_cpu_time, max_iterations=args.max_iterations)
     print(
         f"\n[warm] {args.pairs} (parent, mutated child) pairs, scenario {args.scenario}, "
         "one process"
@@ -217,12 +225,24 @@ def main() -> None:
     ap.add_argument("--population", type=int, default=4)
     ap.add_argument("--generations", type=int, default=1)
     ap.add_argument("--pairs", type=int, default=4, help="warm-start pairs")
+    ap.add_argument(
+        "--parents",
+        default="twist,dihedral_sweep_twist",
+        help="shipped examples the warm-start pairs start from (ones that fly)",
+    )
     ap.add_argument("--tasks", type=int, default=4, help="TOs per Dask measurement")
     ap.add_argument("--max-cpu-time", type=float, default=60.0, help="per solve attempt [s]")
+    ap.add_argument(
+        "--max-iterations",
+        type=int,
+        default=300,
+        help="per solve attempt (300: the quick preset; the paper preset 1000)",
+    )
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--progress", action="store_true", help="show the search's progress bars")
     args = ap.parse_args()
     print(f"bench_codesign: scenario {args.scenario}, max CPU time {args.max_cpu_time:g} s, "
+          f"max iterations {args.max_iterations}, "
           f"load average {load()}")  # fmt: skip
     with tempfile.TemporaryDirectory(prefix="bench_codesign_") as d:
         tmp = Path(d)

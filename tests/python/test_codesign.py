@@ -238,7 +238,7 @@ def test_crossover_cuts_at_group_boundaries(tmp_path):
 
 
 def test_search_store_duplicates_and_outputs(tmp_path):
-    cfg = RunConfig.from_dict(surrogate_config(generations=4))
+    cfg = RunConfig.from_dict(surrogate_config())
     res = run_codesign(cfg, tmp_path / "run", workers=2, progress=False, pick="knee")
     out = tmp_path / "run"
     s = res.extra
@@ -248,7 +248,7 @@ def test_search_store_duplicates_and_outputs(tmp_path):
     assert s["looked_up"] > 0
     assert s["solves"] + s["looked_up"] + s["repeats"] == cfg.population * (cfg.generations + 1)
     assert len(store.design_ids()) == s["evaluated_designs"]
-    assert store.get_meta("codesign/last_generation") == 4
+    assert store.get_meta("codesign/last_generation") == 3
     # outputs
     rows = (out / "front.csv").read_text().splitlines()
     assert len(rows) == 1 + len(res.front) and rows[0].startswith("rank,design_id,energy")

@@ -1,7 +1,7 @@
 """`morphdrone codesign`: run or resume an NSGA-II co-design search (docs/codesign.md).
 
 Progress (one bar per generation: evaluations, failures, front size, ETA) goes to stderr, the
-summary (JSON) to stdout. Exit 0 when the run finished, 2 for bad input.
+summary (JSON) to stdout. Exit 0 when the run finished, 2 for bad input, 130 on Ctrl-C.
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -45,6 +46,7 @@ def run(args: argparse.Namespace) -> int:
     from .nsga import run_codesign
     from .space import CodesignError
 
+    out = args.resume or args.out
     try:
         if args.workers < 1:
             raise CodesignError(f"--workers must be >= 1, got {args.workers}")
@@ -69,6 +71,10 @@ def run(args: argparse.Namespace) -> int:
     except (CodesignError, DesignError) as err:
         print(f"error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        # every finished result is in the store; the last checkpoint is complete
+        print(f"\ninterrupted; continue with: morphdrone codesign --resume {out}", file=sys.stderr)
+        return EXIT_INTERRUPTED
     print(json.dumps(result.extra, indent=2, default=str))
     return 0
 

@@ -7,6 +7,7 @@ options, which key the results in the store and must be the same for every task 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import time
@@ -49,8 +50,10 @@ def evaluate(candidate: Candidate, scenario: Any, options: dict[str, Any]) -> di
 
 
 def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]) -> dict[str, Any]:
-    """Trajectory optimisation of the candidate through the scenario. A warm-started solve that
-    fails is redone cold, so a design is never judged by a parent's bad initial guess."""
+    """Trajectory optimisation of the candidate through the scenario. With a parent's trajectory
+    the first attempt is warm, alone (no retry); if it fails, the normal cold solve follows (with
+    the configured retry), so a design is never judged by a parent's poor guess and a warm start
+    costs at most one extra attempt."""
     from morphdrone.solver import SolveOptions, Trajectory, solve
 
     opts = SolveOptions(**options.get("solver", {}))
@@ -61,13 +64,16 @@ def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]
             warm = Trajectory.load(candidate.warm_start)
         except (OSError, ValueError, KeyError) as exc:  # missing or partial file: solve cold
             warm_note = f"warm start unreadable: {exc}"
-    traj = solve(candidate.design, scenario, opts, warm_start=warm)
-    attempts = [traj.summary()["status"]]
-    cold_after_warm = False
-    if warm is not None and not traj.success:
+    traj, attempts, cold_after_warm = None, [], False
+    if warm is not None:
+        traj = solve(candidate.design, scenario, dataclasses.replace(opts, retry=False),
+                     warm_start=warm)  # fmt: skip
+        attempts.append(f"warm: {traj.status_text}")
+        if not traj.success:
+            traj, cold_after_warm = None, True
+    if traj is None:
         traj = solve(candidate.design, scenario, opts)
-        attempts.append(traj.summary()["status"])
-        cold_after_warm = True
+        attempts.append(f"cold x{traj.attempts}: {traj.status_text}")
     out: dict[str, Any] = {
         "success": bool(traj.success),
         "status": traj.status_text,

@@ -1,5 +1,5 @@
 # A short search to try the tool: 24 designs x 6 generations (at most 168 designs, 840 solves)
-# over the five slalom scenarios and the full design space.
+# over the five slalom scenarios and the full design space of the paper.
 name: quick
 population: 24
 generations: 6
@@ -12,7 +12,10 @@ scenarios:
   - slalom:v=12,pitch=0
   - slalom:v=10,pitch=5
   - slalom:v=10,pitch=-5
-solver: {}
+# Bounded by iterations rather than CPU time, so that a loaded machine gives the same results;
+# 300 iterations is about 3x what the flying examples need, and bounds the cost of a design that
+# cannot fly the slalom (most random ones), which otherwise runs to 60 s CPU time, twice.
+solver: {max_iterations: 300}
 warm_start: true
 failure_value: 1000000.0
 design_space:
