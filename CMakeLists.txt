@@ -52,6 +52,7 @@ target_include_directories(morphdrone_generated PUBLIC $<BUILD_INTERFACE:${GEN_D
 add_library(morphdrone_core STATIC
   cpp/src/generated.cpp
   cpp/src/model.cpp
+  cpp/src/model_file.cpp
   cpp/src/problem.cpp
   cpp/src/solve.cpp)
 add_library(morphdrone::core ALIAS morphdrone_core)
@@ -72,10 +73,49 @@ if(MORPHDRONE_BUILD_PYTHON)
   endif()
 endif()
 
+# ---------------------------------------------------------------- C++ package (not in the wheel)
+if(NOT SKBUILD)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  install(TARGETS morphdrone_core morphdrone_generated EXPORT morphdroneTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(DIRECTORY cpp/include/morphdrone DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT morphdroneTargets NAMESPACE morphdrone::
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/morphdrone)
+  export(EXPORT morphdroneTargets NAMESPACE morphdrone::
+         FILE ${CMAKE_CURRENT_BINARY_DIR}/morphdroneTargets.cmake)
+  configure_package_config_file(cmake/morphdroneConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/morphdroneConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/morphdrone)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/morphdroneConfig.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/morphdrone)
+endif()
+
 # ---------------------------------------------------------------- tests, examples, benchmarks
 if(MORPHDRONE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
+  # the embedding example, flown on a model exported by the Python front end
+  add_executable(fly_straight examples/cpp/fly_straight.cpp)
+  target_link_libraries(fly_straight PRIVATE morphdrone_core)
+  add_custom_command(
+    OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/twist.model
+    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/python
+            ${Python_EXECUTABLE} -m morphdrone.model.export twist
+            -o ${CMAKE_CURRENT_BINARY_DIR}/twist.model
+    DEPENDS ${GENERATOR_DEPS} ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/model/export.py
+    COMMENT "Exporting the twist example design for the C++ example")
+  add_custom_target(example_model ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/twist.model)
+  add_test(NAME example_fly_straight
+           COMMAND fly_straight ${CMAKE_CURRENT_BINARY_DIR}/twist.model)
+  # a project of its own finds the package with find_package(morphdrone)
+  add_test(NAME example_find_package
+           COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test
+                   ${CMAKE_CURRENT_SOURCE_DIR}/examples/cpp/consumer
+                   ${CMAKE_CURRENT_BINARY_DIR}/consumer
+                   --build-generator ${CMAKE_GENERATOR}
+                   --build-options -Dmorphdrone_DIR=${CMAKE_CURRENT_BINARY_DIR}
+                   --test-command consumer ${CMAKE_CURRENT_BINARY_DIR}/twist.model)
 endif()
 if(MORPHDRONE_BUILD_BENCHMARKS)
   add_subdirectory(bench/cpp)
