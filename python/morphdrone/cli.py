@@ -63,6 +63,8 @@ def _validate(args) -> int:
 
     if args.workers < 1:
         raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    if args.task_timeout < 0:
+        raise ValueError(f"--task-timeout must be >= 0 seconds, got {args.task_timeout}")
     if args.limit is not None and args.limit < 1:
         raise ValueError(f"--limit must be >= 1, got {args.limit}")
     designs = {}
@@ -81,7 +83,7 @@ def _validate(args) -> int:
         summary, store, options = v.run_validation(
             list(designs.values()), scenarios, out, workers=args.workers,
             scheduler=args.scheduler, solve=solve, trajectories=not args.no_trajectories,
-            progress=not args.no_progress,
+            progress=not args.no_progress, task_timeout=args.task_timeout or None,
         )  # fmt: skip
     except KeyboardInterrupt:
         v.log(f"interrupted: results so far are in {out / v.STORE_NAME}; rerun to resume")
@@ -151,6 +153,13 @@ def build_parser() -> argparse.ArgumentParser:
     val.add_argument("--out", default="results/validate", help="run folder (store, figures)")
     val.add_argument("--max-iterations", type=int, default=1000)
     val.add_argument("--max-cpu-time", type=float, default=60.0, help="seconds per attempt")
+    val.add_argument(
+        "--task-timeout",
+        type=float,
+        default=600.0,
+        metavar="SECONDS",
+        help="kill a solve after this wall time, stored as failed (0: no limit)",
+    )
     val.add_argument("--no-trajectories", action="store_true",
                      help="store figures only, no trajectory files")  # fmt: skip
     val.add_argument("--no-progress", action="store_true", help="no progress bar")

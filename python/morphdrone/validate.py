@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import multiprocessing
 import statistics
 import sys
 from collections.abc import Iterable, Sequence
@@ -39,15 +40,23 @@ class ValidateOptions:
 
     solve: keyword arguments of morphdrone.solver.SolveOptions. run_dir: where trajectories are
     written (absolute; with Dask it must be a folder every worker can write, e.g. a shared file
-    system), None to keep none. Only `solve` keys the results in the store, so a run folder can be
-    moved or trajectories switched off without recomputing anything.
+    system), None to keep none. task_timeout: wall-clock seconds after which a solve is killed and
+    stored as failed (status "timeout ..."); it runs in a child process then, because a solve in
+    the compiled core cannot be interrupted otherwise (Ipopt's max_cpu_time does not always stop
+    it, e.g. in its restoration phase). Not applied inside Dask workers (no children there).
+    `solve` and `task_timeout` key the results in the store; `run_dir` does not, so a run folder
+    can be moved or trajectories switched off freely.
     """
 
     solve: dict[str, Any] = field(default_factory=dict)
     run_dir: str | None = None
+    task_timeout: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        return {"solve": dict(sorted(self.solve.items()))}
+        d: dict[str, Any] = {"solve": dict(sorted(self.solve.items()))}
+        if self.task_timeout is not None:  # absent when unset: older stores keep their keys
+            d["task_timeout"] = float(self.task_timeout)
+        return d
 
     def solve_options(self) -> Any:
         from .solver import SolveOptions
@@ -60,10 +69,86 @@ def trajectory_relpath(design_id: str, scenario_id: str) -> str:
 
 
 def evaluate(design: Any, scenario: Any, options: ValidateOptions | None) -> dict[str, Any]:
-    """Solve one task (the `evaluate` of run_sweep); a solver failure is a result, not an error."""
+    """Solve one task (the `evaluate` of run_sweep); a solver failure is a result, not an error.
+    With options.task_timeout the solve runs in a child process that is killed at the deadline."""
+    options = options or ValidateOptions()
+    if not options.task_timeout or _in_dask_worker():
+        # Dask workers are daemonic processes (no children): there the guard is Dask's business.
+        return _evaluate_here(design, scenario, options)
+    return _evaluate_with_timeout(design, scenario, options, float(options.task_timeout))
+
+
+_CHILD_CONTEXT: Any = None
+
+
+def _in_dask_worker() -> bool:
+    if multiprocessing.current_process().daemon:
+        return True
+    try:
+        from distributed import get_worker
+    except ImportError:
+        return False
+    try:
+        get_worker()
+    except ValueError:
+        return False
+    return True
+
+
+def _child_context() -> Any:
+    # forkserver with the solver preloaded: each child forks from a process that already holds
+    # the compiled core, so the guard costs milliseconds per task, and never forks our threads.
+    global _CHILD_CONTEXT
+    if _CHILD_CONTEXT is None:
+        methods = multiprocessing.get_all_start_methods()
+        ctx = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+        if ctx.get_start_method() == "forkserver":
+            ctx.set_forkserver_preload(["morphdrone.validate", "morphdrone.solver"])
+        _CHILD_CONTEXT = ctx
+    return _CHILD_CONTEXT
+
+
+def _child(conn: Any, design: Any, scenario: Any, options: ValidateOptions) -> None:
+    try:
+        conn.send(("ok", _evaluate_here(design, scenario, options)))
+    except BaseException as e:  # sent back and raised in the parent: stored as an error result
+        conn.send(("error", f"{type(e).__name__}: {e}"))
+    finally:
+        conn.close()
+
+
+def _evaluate_with_timeout(design: Any, scenario: Any, options: ValidateOptions,
+                           timeout: float) -> dict[str, Any]:  # fmt: skip
+    ctx = _child_context()
+    recv, send = ctx.Pipe(duplex=False)
+    proc = ctx.Process(target=_child, args=(send, design, scenario, options), daemon=True)
+    proc.start()
+    send.close()  # ours: EOF on recv when the child dies
+    try:
+        if not recv.poll(timeout):
+            proc.kill()
+            return {"success": False, "status": f"timeout: no result after {timeout:g} s (wall)",
+                    "solve_time": timeout, "design_name": design.name,
+                    "scenario_name": scenario.name, "timeout": True}  # fmt: skip
+        try:
+            kind, payload = recv.recv()
+        except EOFError:
+            proc.join(5)
+            raise RuntimeError(f"solver process died (exit code {proc.exitcode})") from None
+        if kind != "ok":
+            raise RuntimeError(payload)
+        return payload
+    finally:
+        recv.close()
+        proc.join(5)
+        if proc.is_alive():
+            proc.kill()
+            proc.join()
+
+
+def _evaluate_here(design: Any, scenario: Any, options: ValidateOptions) -> dict[str, Any]:
     from .solver import solve
 
-    options = options or ValidateOptions()
     traj = solve(design, scenario, options.solve_options())
     res: dict[str, Any] = {
         "success": bool(traj.success),
@@ -103,12 +188,14 @@ def run_validation(
     solve: dict[str, Any] | None = None,
     trajectories: bool = True,
     progress: bool = True,
+    task_timeout: float | None = None,
 ) -> tuple[SweepSummary, ResultStore, ValidateOptions]:
     """Run (or resume) the sweep into run_dir/results.sqlite; returns the sweep summary, the store
     and the options (whose hash keys this run's results)."""
     run = Path(run_dir).resolve()
     run.mkdir(parents=True, exist_ok=True)
-    options = ValidateOptions(solve=dict(solve or {}), run_dir=str(run) if trajectories else None)
+    options = ValidateOptions(solve=dict(solve or {}), run_dir=str(run) if trajectories else None,
+                              task_timeout=task_timeout)  # fmt: skip
     store = ResultStore(run / STORE_NAME)
     tasks = make_tasks(designs, scenarios)
     # Which designs/scenarios/options this folder is about: the report reads it back.

@@ -20,14 +20,15 @@ from morphdrone.reports.plots import MISSION_PLOTS, wing_outlines, write_mission
 from morphdrone.scenarios import load_scenario
 
 MISSION = "validation:d=30,gamma=10,r=2,v=10,pitch=0"  # with the two spheres: obstacles drawn
+DESIGN = "twist"  # the example the optimiser's own tests use (this mission: about 2 s)
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.fixture(scope="module")
 def flown(tmp_path_factory):
-    """`morphdrone fly sweep_twist MISSION` once (about 2 s); its folder and JSON summary."""
+    """`morphdrone fly DESIGN MISSION` once; its folder and JSON summary."""
     out = tmp_path_factory.mktemp("fly")
-    rc = main(["fly", "sweep_twist", MISSION, "--out", str(out), "--max-cpu-time", "30"])
+    rc = main(["fly", DESIGN, MISSION, "--out", str(out), "--max-cpu-time", "30"])
     summary = json.loads((out / "summary.json").read_text())
     return out, rc, summary
 
@@ -53,7 +54,7 @@ def test_fly_writes_every_plot(flown):
 
 
 def test_fly_no_plots(tmp_path, capsys):
-    assert main(["fly", "sweep_twist", MISSION, "--out", str(tmp_path), "--no-plots"]) == 0
+    assert main(["fly", DESIGN, MISSION, "--out", str(tmp_path), "--no-plots"]) == 0
     assert "plots" not in json.loads(capsys.readouterr().out)
     assert not list(tmp_path.glob("*.png"))
 
@@ -107,7 +108,7 @@ def test_wing_outlines_follow_the_kinematics():
     "argv, needle",
     [
         (["fly", "no_such_design.yaml", MISSION], "no_such_design.yaml"),
-        (["fly", "sweep_twist", "no_such_family:d=3"], "no_such_family"),
+        (["fly", DESIGN, "no_such_family:d=3"], "no_such_family"),
         (["report", "/nonexistent/run"], "/nonexistent/run"),
     ],
 )
@@ -141,7 +142,7 @@ def test_report_is_self_contained(report):
     assert len(re.findall(r"<img[^>]+src=\"data:image/png;base64,", text)) == len(MISSION_PLOTS)
     assert "Plotly.newPlot" in text and 'id="view3d-data"' in text
     assert len(text) > 3_000_000  # the plotly.js bundle is inlined (about 4.5 MB)
-    assert MISSION in text and "sweep_twist" in text
+    assert MISSION in text and DESIGN in text
 
 
 def _chromium(args: list[str], tmp_path: Path) -> subprocess.CompletedProcess:

@@ -1,0 +1,138 @@
+"""Benchmark: validation solves per minute through the real sweep path (run_validation: worker
+processes, the result store, trajectory files), over a random sample of the 972 scenarios.
+
+    PYTHONPATH=python python bench/bench_validate.py --n 24 --workers 2
+    PYTHONPATH=python python bench/bench_validate.py --design sweep_twist --n 6 --json
+
+The default design is opt1 of the published work (../shared/reference/designs/opt1.urdf + .toml).
+Every run starts from an empty store (a temporary folder unless --out), so every task is solved.
+Figures go to stdout; the progress bar to stderr. `--deadline S` (or Ctrl-C, or SIGTERM) stops the
+sweep and reports what finished, naming the tasks still running: one hung solve must not hide the
+figures of all the others.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import random
+import signal
+import statistics
+import sys
+import tempfile
+import time
+from collections import Counter
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+OPT1 = REPO.parent / "shared" / "reference" / "designs" / "opt1.urdf"
+
+
+def _design(text: str | None):
+    from morphdrone.cli import _load_design
+
+    if text is None:
+        if not OPT1.is_file():
+            sys.exit(f"error: {OPT1} not found; pass --design (a YAML, URDF or shipped example)")
+        text = str(OPT1)
+    return _load_design(text)
+
+
+def _median(v: list[float]) -> float:
+    return statistics.median(v) if v else float("nan")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--design", help="design (default: the reference opt1 URDF)")
+    ap.add_argument("--n", type=int, default=24, help="scenarios sampled from the 972")
+    ap.add_argument("--seed", type=int, default=0, help="sampling seed")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--scheduler", help="Dask scheduler address instead of local processes")
+    ap.add_argument("--max-cpu-time", type=float, default=60.0, help="seconds per attempt")
+    ap.add_argument("--out", help="run folder (default: a temporary one, deleted)")
+    ap.add_argument("--deadline", type=float, help="stop after this many seconds, report partial")
+    ap.add_argument("--json", action="store_true", help="print the figures as JSON")
+    args = ap.parse_args(argv)
+
+    from morphdrone import validate as v
+    from morphdrone.scenarios import load_scenario, validation_sweep
+
+    design = _design(args.design)
+    names = random.Random(args.seed).sample(validation_sweep("paper"), args.n)
+    scenarios = [load_scenario(n) for n in names]
+
+    def stop(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt  # run_sweep stops at once, kills its workers, keeps the store
+
+    signal.signal(signal.SIGTERM, stop)
+    signal.signal(signal.SIGALRM, stop)
+    if args.deadline:
+        signal.setitimer(signal.ITIMER_REAL, args.deadline)
+    unfinished: list[str] = []
+    with tempfile.TemporaryDirectory(prefix="bench-validate-") as tmp:
+        out = Path(args.out) if args.out else Path(tmp)
+        if (out / v.STORE_NAME).exists():
+            print(f"warning: {out} already has results: those are counted but not timed",
+                  file=sys.stderr)  # fmt: skip
+        t0 = time.perf_counter()
+        try:
+            _, store, options = v.run_validation(
+                [design], scenarios, out, workers=args.workers, scheduler=args.scheduler,
+                solve={"max_cpu_time": args.max_cpu_time},
+            )  # fmt: skip
+        except KeyboardInterrupt:
+            from morphdrone.store import ResultStore
+
+            store = ResultStore(out / v.STORE_NAME)
+            options = v.ValidateOptions(solve={"max_cpu_time": args.max_cpu_time})
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        wall = time.perf_counter() - t0
+        ohash = v.options_hash(options)
+        rows = [r for r in store.results() if r["options_hash"] == ohash]
+        done = {r["scenario_name"] for r in rows}
+        unfinished = [n for n in names if n not in done]
+        (ds,) = v.summarize(store, ohash) or [v.DesignSummary("", design.name, 0, 0, [], [], [])]
+    ok = [r for r in rows if r["success"]]
+    figures = {
+        "design": design.name,
+        "scenarios": args.n,
+        "seed": args.seed,
+        "backend": args.scheduler or f"local processes x{args.workers}",
+        "solved": len(rows),
+        "unfinished": unfinished,
+        "wall_time_s": round(wall, 2),
+        "solves_per_minute": round(60 * len(rows) / wall, 2) if rows else None,
+        "success_rate": len(ok) / len(rows) if rows else None,
+        "median_solve_time_s": _median([r["solve_time"] for r in rows if r["solve_time"]]),
+        "median_solve_time_success_s": _median([r["solve_time"] for r in ok]),
+        "median_iterations": _median([r["iterations"] for r in rows if r["iterations"]]),
+        "median_energy_per_d_J_per_m": _median(ds.energy_per_d),
+        "median_time_per_d_s_per_m": _median(ds.time_per_d),
+        "statuses": dict(Counter(str(r["status"]) for r in rows).most_common()),
+    }
+    if args.json:  # NaN is not JSON: null
+        clean = {k: (None if isinstance(x, float) and x != x else x) for k, x in figures.items()}
+        print(json.dumps(clean, indent=2))
+        return 0
+    print(f"design {figures['design']}, {args.n} validation scenarios (seed {args.seed}), "
+          f"{figures['backend']}")  # fmt: skip
+    print(f"  wall time            {wall:8.1f} s for {len(rows)} solves")
+    if unfinished:
+        print(f"  UNFINISHED           {len(unfinished)} (stopped): {', '.join(unfinished)}")
+    print(f"  solves per minute    {figures['solves_per_minute']}")
+    rate = figures["success_rate"] if rows else float("nan")
+    print(f"  success rate         {len(ok)}/{len(rows)} = {rate:.1%} (of the finished)")
+    print(f"  median solve time    {figures['median_solve_time_s']:8.2f} s (all), "
+          f"{figures['median_solve_time_success_s']:.2f} s (successes)")  # fmt: skip
+    print(f"  median iterations    {figures['median_iterations']:8.0f}")
+    print(f"  median energy / d    {figures['median_energy_per_d_J_per_m']:8.3f} J/m (successes)")
+    print(f"  median time / d      {figures['median_time_per_d_s_per_m']:8.4f} s/m (successes)")
+    print(
+        "  statuses             " + ", ".join(f"{k}: {n}" for k, n in figures["statuses"].items())
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
