@@ -51,6 +51,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scheduler", help="Dask scheduler address instead of local processes")
     ap.add_argument("--max-cpu-time", type=float, default=60.0, help="seconds per attempt")
     ap.add_argument("--out", help="run folder (default: a temporary one, deleted)")
+    ap.add_argument(
+        "--task-timeout",
+        type=float,
+        default=300.0,
+        help="wall seconds before a solve is killed (stored as failed), 0: none",
+    )
     ap.add_argument("--deadline", type=float, help="stop after this many seconds, report partial")
     ap.add_argument("--json", action="store_true", help="print the figures as JSON")
     args = ap.parse_args(argv)
@@ -79,13 +85,14 @@ def main(argv: list[str] | None = None) -> int:
         try:
             _, store, options = v.run_validation(
                 [design], scenarios, out, workers=args.workers, scheduler=args.scheduler,
-                solve={"max_cpu_time": args.max_cpu_time},
+                solve={"max_cpu_time": args.max_cpu_time}, task_timeout=args.task_timeout or None,
             )  # fmt: skip
         except KeyboardInterrupt:
             from morphdrone.store import ResultStore
 
             store = ResultStore(out / v.STORE_NAME)
-            options = v.ValidateOptions(solve={"max_cpu_time": args.max_cpu_time})
+            options = v.ValidateOptions(solve={"max_cpu_time": args.max_cpu_time},
+                                        task_timeout=args.task_timeout or None)  # fmt: skip
         signal.setitimer(signal.ITIMER_REAL, 0)
         wall = time.perf_counter() - t0
         ohash = v.options_hash(options)
