@@ -12,10 +12,6 @@ from morphdrone.aero.fit import fit_database, parity_mask
 from morphdrone.aero.models import AeroModel, as_description
 
 WING_ARS = ("1.0", "1.5", "2.0", "2.5", "3.0", "3.5", "4.0", "4.5", "5.0")
-# The published C_D fits of AR 4.5 and 5.0 use a cos(alpha^2) alpha term that is not in the
-# basis (their aero_model_id.py); even plain least squares on all 40 even terms reaches only
-# R^2 0.983 / 0.974 there (the fit misses a drag rise at alpha -10 deg, Re 8e4).
-CD_OUTSIDE_BASIS = {"4.5": 0.98, "5.0": 0.97}
 
 
 def _paper(reference_dir, name):
@@ -28,8 +24,7 @@ def _paper(reference_dir, name):
 def test_fit_recovers_paper_tables(reference_dir, name):
     model = fit_database(_paper(reference_dir, name))
     r2 = {k: model.fit_metrics[k]["r2"] for k in COEFFICIENTS}
-    ar = name.split("ar")[-1] if "wing" in name else None
-    assert r2["CD"] >= CD_OUTSIDE_BASIS.get(ar, 0.999), r2
+    assert r2["CD"] >= 0.999, r2
     assert r2["CL"] >= 0.999 and r2["Cm"] >= 0.999, r2
     assert min(r2["CY"], r2["Cl"], r2["Cn"]) >= 0.99, r2
 
@@ -59,7 +54,7 @@ def test_yaml_roundtrip(tmp_path, reference_dir):
     assert back.coefficient_matrix() == pytest.approx(model.coefficient_matrix(), rel=1e-12)
     assert back.validity["beta_deg"] == [-130.0, 130.0]
     desc = as_description(back)
-    assert desc.coefficients.shape == (6, 56)
+    assert desc.coefficients.shape == (6, basis.N_BASIS)
 
 
 def _synthetic(n_alpha=5, n_beta=7):

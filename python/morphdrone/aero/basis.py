@@ -11,7 +11,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-ALPHA_TERMS = ("1", "cos(a)", "sin(a)", "sin(2a)")
+# The published basis (METHOD.md section 3) plus cos(2a): with only {1, cos a} even in alpha, the
+# drag of the paper's AR 4.5 and 5.0 wings (fitted there with an extra cos(a^2) term) is out of
+# reach (R^2 0.983 / 0.974); cos(2a) brings it to 0.99999997 and is algebraic in (cos a, sin a).
+ALPHA_TERMS = ("1", "cos(a)", "sin(a)", "sin(2a)", "cos(2a)")
 BETA_TERMS = ("1", "cos(b)", "sin(b)", "sin(b)^2", "sin(2b)", "sin(2b)^2", "cos(2b)^3")
 RE_TERMS = ("1", "(Re-2.5e4)^-0.279")
 N_ALPHA, N_BETA, N_RE = len(ALPHA_TERMS), len(BETA_TERMS), len(RE_TERMS)
@@ -31,7 +34,7 @@ def term_index(i_alpha: int, i_beta: int, i_re: int) -> int:
 
 
 def alpha_terms(ca, sa) -> list:
-    return [1.0 + 0.0 * ca, ca, sa, 2.0 * sa * ca]
+    return [1.0 + 0.0 * ca, ca, sa, 2.0 * sa * ca, ca * ca - sa * sa]
 
 
 def beta_terms(cb, sb) -> list:
