@@ -381,6 +381,28 @@ def test_resume_after_kill_between_and_inside_generations(tmp_path, reference_ru
                                                                  .design_ids())  # fmt: skip
 
 
+def test_evaluator_errors_stop_the_run_and_are_redone_on_resume(tmp_path, reference_run):
+    """Exceptions (a broken install) are not infeasible designs: a generation where every
+    evaluation raised stops the run before its checkpoint, and a resume computes them again."""
+    cfg = write_config(tmp_path / "cfg.yaml", surrogate_config())
+    out = tmp_path / "broken"
+    cmd = [sys.executable, "-m", "morphdrone.cli", "codesign", "--no-progress"]
+    env = {**_env(), "MORPHDRONE_SURROGATE_RAISE": "1"}
+    r = subprocess.run(cmd + ["--config", str(cfg), "--out", str(out)], capture_output=True,
+                       text=True, env=env, timeout=120)  # fmt: skip
+    assert r.returncode == 2, r.stderr
+    assert "all 8 evaluations raised" in r.stderr and "--resume" in r.stderr
+    assert not (out / "checkpoints").exists()
+    rows = ResultStore(out / "results.sqlite").results()
+    assert len(rows) == 8 and all(row["extra"].get("error") for row in rows)
+    r = subprocess.run(cmd + ["--resume", str(out)], capture_output=True, text=True, env=_env(),
+                       timeout=120)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert final_state(out) == reference_run
+    rows = ResultStore(out / "results.sqlite").results()
+    assert not any(row["extra"].get("error") for row in rows)
+
+
 def test_cli_refuses_to_overwrite_and_checks_resume(tmp_path):
     cfg = write_config(tmp_path / "cfg.yaml", surrogate_config(generations=1, population=4))
     out = tmp_path / "o"

@@ -103,11 +103,27 @@ def pareto_individuals(population: list[Individual]) -> list[Individual]:
 
 
 class _ReportingStore(ResultStore):
-    """The run's store, calling back on every result run_sweep commits (the progress bar)."""
+    """The run's store, as run_sweep sees it: calls back on every result it commits (the progress
+    bar), and treats a stored *error* (the evaluator raised or its worker died: a broken install,
+    not a design that cannot fly) as missing, so that it is computed again and replaced."""
 
     def __init__(self, path: str | os.PathLike, on_put: Any = None) -> None:
         super().__init__(path)
         self.on_put = on_put
+
+    def is_error(self, design_id: str, scenario_id: str, options_hash: str) -> bool:
+        r = self.get(design_id, scenario_id, options_hash)
+        return r is not None and bool(r["extra"].get("error"))
+
+    def missing(self, keys: Any, options_hash: str | None = None) -> list[tuple[str, ...]]:
+        keys = [tuple(k) for k in keys]
+        todo = set(super().missing(keys, options_hash))
+        out = []
+        for k in keys:
+            full = k if options_hash is None else (*k, options_hash)
+            if k in todo or self.is_error(*full):
+                out.append(k)
+        return out
 
     def put(
         self,
@@ -118,6 +134,7 @@ class _ReportingStore(ResultStore):
         *,
         replace: bool = False,
     ) -> bool:
+        replace = replace or self.is_error(design_id, scenario_id, options_hash)
         ok = super().put(design_id, scenario_id, options_hash, result, replace=replace)
         if self.on_put is not None:
             self.on_put(result)
@@ -257,9 +274,13 @@ class CodesignRun:
         )
         bar.set_postfix(failed=0, front=front_size, refresh=False)
 
+        errors: list[str] = []
+
         def on_put(result: Any) -> None:
             rec.solved += 1
             rec.failed += not result.get("success")
+            if result.get("error"):
+                errors.append(str(result.get("status")))
             bar.set_postfix(failed=rec.failed, front=front_size, refresh=False)
             bar.update(1)
 
@@ -278,6 +299,14 @@ class CodesignRun:
         finally:
             self.store.on_put = None
             bar.close()
+        if errors and len(errors) == rec.solved:
+            # Every evaluation raised: the installation is broken, not the designs. Stop before
+            # the checkpoint; a resume computes these again (stored errors count as missing).
+            raise CodesignError(
+                f"generation {generation}: all {len(errors)} evaluations raised instead of "
+                f"solving (first: {errors[0]}); fix the installation and continue with --resume "
+                f"{self.out_dir}"
+            )
         self._assign_fitness(list(unique.values()))
         rec.evaluated = [(*i.fitness.values, i.design_id, i.n_failed) for i in unique.values()]
         for ind in individuals:  # duplicates share the first one's fitness
