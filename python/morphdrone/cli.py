@@ -121,6 +121,13 @@ def _list(args) -> int:
     return 0
 
 
+def _export_model(args) -> int:
+    from .model.export import export_model
+
+    print(export_model(_load_design(args.design), args.output))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .aero import cli as aero_cli
 
@@ -174,6 +181,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     rep.add_argument("--design", help="design name or id of that mission (validate folders)")
     rep.set_defaults(func=_report)
+    exp = sub.add_parser("export-model", help="write a design's model file for the C++ API")
+    exp.add_argument("design", help="design YAML, a published-family URDF, or a shipped example")
+    exp.add_argument("-o", "--output", required=True, help="model file to write")
+    exp.set_defaults(func=_export_model)
     lst = sub.add_parser("list", help="list the shipped example designs and built-in scenarios")
     lst.set_defaults(func=_list)
     aero_cli.add_parser(sub)
