@@ -11,5 +11,5 @@ wing:
 joints:
   - {kind: sweep, servomotor: XC330-T288-T}
   - {kind: twist, servomotor: XL330-M288-T}
-propulsion_unit: T-motor LF40 5150 prop
+propulsion_unit: T-LF40 2450kv T-5150R propeller
 controller_weight: 50
