@@ -139,3 +139,29 @@ def test_solver_failure_is_a_result_not_a_crash():
     assert not tr.success
     assert tr.status_text == "Maximum_Iterations_Exceeded"
     assert tr.position.shape == (3, 21)
+
+
+def test_published_opt1_flies_the_slalom_around_its_obstacles(reference_dir):
+    """The paper's slalom (d = 20, r = 4, 10 m/s) for the published opt1, rebuilt from its URDF:
+    solved to tolerance, every collision point outside both cylinders and above the ground, and
+    mission time near the published code's 6.36 s (METHOD.md section 7)."""
+    from morphdrone.design import Design
+    from morphdrone.model import Model
+    from morphdrone.scenarios import get_scenario
+
+    urdf = reference_dir / "designs" / "opt1.urdf"
+    design = Design.from_urdf(urdf, urdf.with_suffix(".toml"))
+    scenario = get_scenario("slalom:v=10,pitch=0")
+    tr = solve(design, scenario, SolveOptions())
+    assert tr.success and tr.status_text == "Solve_Succeeded"
+    assert tr.mission_time == pytest.approx(6.36, rel=0.10)
+    model = Model(design)
+    for k in range(1, tr.position.shape[1]):
+        qpos = np.concatenate([tr.position[:, k], tr.quaternion[:, k], tr.joint_positions[:, k]])
+        points = model.kinematics(qpos).collision_points
+        for x_c in (20.0, 40.0):
+            assert np.all(np.hypot(points[0] - x_c, points[1]) >= 4.0 - 1e-6)
+        assert np.all(points[2] >= -2.0 - 1e-6)
+    # checkpoints: through the first gate's box, and the final velocity target
+    assert np.all(np.abs(tr.position[:, 30] - [20, 6, 0]) <= 4 + 1e-6)
+    assert np.all(np.abs(tr.velocity[:, 90] - [10, 0, 0]) <= 0.1 + 1e-6)
