@@ -65,7 +65,11 @@ def config(args: argparse.Namespace, **over) -> RunConfig:
         "generations": args.generations,
         "seed": args.seed,
         "scenarios": [args.scenario],
-        "solver": {"max_cpu_time": args.max_cpu_time, "max_iterations": args.max_iterations},
+        "solver": {
+            "max_cpu_time": args.max_cpu_time,
+            "max_iterations": args.max_iterations,
+            "retry": not args.no_retry,
+        },
         "design_space": SPACE,
     }
     data.update(over)
@@ -134,7 +138,9 @@ def _pairs(args: argparse.Namespace) -> list[tuple]:
 
 def part_warm(args: argparse.Namespace) -> None:
     scenario = load_scenario(args.scenario)
-    opts = SolveOptions(max_cpu_time=args.max_cpu_time, max_iterations=args.max_iterations)
+    opts = SolveOptions(
+        max_cpu_time=args.max_cpu_time, max_iterations=args.max_iterations, retry=not args.no_retry
+    )
     print(
         f"\n[warm] {args.pairs} (parent, mutated child) pairs, scenario {args.scenario}, "
         "one process"
@@ -242,7 +248,7 @@ def main() -> None:
     ap.add_argument("--progress", action="store_true", help="show the search's progress bars")
     args = ap.parse_args()
     print(f"bench_codesign: scenario {args.scenario}, max CPU time {args.max_cpu_time:g} s, "
-          f"max iterations {args.max_iterations}, "
+          f"max iterations {args.max_iterations}, retry {not args.no_retry}, "
           f"load average {load()}")  # fmt: skip
     with tempfile.TemporaryDirectory(prefix="bench_codesign_") as d:
         tmp = Path(d)

@@ -12,10 +12,11 @@ scenarios:
   - slalom:v=12,pitch=0
   - slalom:v=10,pitch=5
   - slalom:v=10,pitch=-5
-# Bounded by iterations rather than CPU time, so that a loaded machine gives the same results;
-# 300 iterations is about 3x what the flying examples need, and bounds the cost of a design that
-# cannot fly the slalom (most random ones), which otherwise runs to 60 s CPU time, twice.
-solver: {max_iterations: 300}
+# Bounded by iterations rather than CPU time, so that a loaded machine gives the same results,
+# and one attempt: most random designs cannot fly the slalom and would otherwise cost 2 x 60 s of
+# CPU time each. The flying examples and the paper's opt1-3 need 40-125 iterations (opt4 with our
+# aero models ~490: such designs are lost to the quick preset, not to the paper one).
+solver: {max_iterations: 200, retry: false}
 warm_start: true
 failure_value: 1000000.0
 design_space:
