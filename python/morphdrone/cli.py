@@ -138,7 +138,7 @@ def build_parser() -> argparse.ArgumentParser:
     fly.add_argument("design", help="design YAML, a published-family URDF, or a shipped example")
     fly.add_argument("scenario", help="scenario YAML or built-in name (e.g. slalom:v=10,pitch=0)")
     fly.add_argument("--out", default="results/fly", help="folder for the trajectory file")
-    fly.add_argument("--max-iterations", type=int, default=1000)
+    fly.add_argument("--max-iterations", type=int, default=500)
     fly.add_argument("--max-cpu-time", type=float, default=60.0, help="seconds per attempt")
     fly.add_argument("--print-level", type=int, default=0, help="Ipopt's print level (0-12)")
     fly.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
@@ -158,7 +158,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="Dask scheduler address (tcp://host:8786) instead of local processes",
     )
     val.add_argument("--out", default="results/validate", help="run folder (store, figures)")
-    val.add_argument("--max-iterations", type=int, default=1000)
+    val.add_argument("--max-iterations", type=int, default=500)
     val.add_argument("--max-cpu-time", type=float, default=60.0, help="seconds per attempt")
     val.add_argument(
         "--task-timeout",
