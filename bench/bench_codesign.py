@@ -146,7 +146,7 @@ def part_warm(args: argparse.Namespace) -> None:
         "one process"
     )
     cold_t, warm_t, cold_it, warm_it, cold_ok, warm_ok, d_energy = [], [], [], [], 0, 0, []
-    used = 0
+    used, flew = 0, []
     for parent, child in _pairs(args):
         p = solve(parent, scenario, opts)
         if not p.success:
@@ -160,6 +160,7 @@ def part_warm(args: argparse.Namespace) -> None:
         warm_it.append(w.iterations)
         cold_ok += c.success
         warm_ok += w.success
+        flew.append(c.success or w.success)
         if c.success and w.success:
             d_energy.append(abs(w.energy - c.energy) / c.energy)
         print(f"  pair {used}: cold {c.solve_time:6.2f} s {c.iterations:4d} it "
@@ -168,12 +169,22 @@ def part_warm(args: argparse.Namespace) -> None:
     if not used:
         print("  no parent solved; nothing to compare")
         return
-    print(f"  {used} pairs with a solved parent: median solve time cold {med(cold_t):.2f} s, "
-          f"warm {med(warm_t):.2f} s (median ratio "
-          f"{med([w / c for w, c in zip(warm_t, cold_t, strict=True)]):.2f}); iterations "
-          f"{med(cold_it):.0f} vs {med(warm_it):.0f}; success {cold_ok}/{used} vs "
-          f"{warm_ok}/{used}; median |energy difference| "
-          f"{100 * med(d_energy):.2f} %")  # fmt: skip
+    both = [(c, w) for c, w, ok in zip(cold_t, warm_t, flew, strict=True) if ok]
+    print(
+        f"  {used} pairs with a solved parent; success cold {cold_ok}/{used}, warm "
+        f"{warm_ok}/{used}; median iterations {med(cold_it):.0f} cold vs {med(warm_it):.0f} warm"
+    )
+    if both:
+        print(f"  children that flew ({len(both)}): median solve time cold "
+              f"{med([c for c, _ in both]):.2f} s, warm {med([w for _, w in both]):.2f} s, "
+              f"median ratio warm/cold {med([w / c for c, w in both]):.2f}; median |energy "
+              f"difference| {100 * med(d_energy):.2f} %")  # fmt: skip
+    fails = [(c, w) for c, w, ok in zip(cold_t, warm_t, flew, strict=True) if not ok]
+    if fails:
+        print(
+            f"  children that failed ({len(fails)}): median cold {med([c for c, _ in fails]):.2f}"
+            f" s, warm {med([w for _, w in fails]):.2f} s (warm then needs the cold solve too)"
+        )
 
 
 def part_dask(args: argparse.Namespace, tmp: Path) -> None:
@@ -241,8 +252,13 @@ def main() -> None:
     ap.add_argument(
         "--max-iterations",
         type=int,
-        default=300,
-        help="per solve attempt (300: the quick preset; the paper preset 1000)",
+        default=200,
+        help="per solve attempt (200: the quick preset; the paper preset 1000)",
+    )
+    ap.add_argument(
+        "--no-retry",
+        action="store_true",
+        help="one attempt per solve (the quick preset); default: the solver's retry",
     )
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--progress", action="store_true", help="show the search's progress bars")
