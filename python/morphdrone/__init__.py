@@ -9,11 +9,18 @@ from __future__ import annotations
 __version__ = "0.1.0"
 
 
-def __getattr__(name: str):
-    # Lazy access to the compiled core, so that `python -m morphdrone.model.generate` works in the
-    # build before the extension exists.
-    if name == "_core":
-        import importlib
+_LAZY = {"solve": "morphdrone.solver", "SolveOptions": "morphdrone.solver",
+         "Trajectory": "morphdrone.solver", "Model": "morphdrone.model",
+         "Design": "morphdrone.design"}  # fmt: skip
 
+
+def __getattr__(name: str):
+    # Lazy access to the compiled core and what needs it, so that `python -m
+    # morphdrone.model.generate` works in the build before the extension exists.
+    import importlib
+
+    if name == "_core":
         return importlib.import_module("morphdrone._core")
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
     raise AttributeError(f"module 'morphdrone' has no attribute {name!r}")
