@@ -51,9 +51,9 @@ def evaluate(candidate: Candidate, scenario: Any, options: dict[str, Any]) -> di
 
 def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]) -> dict[str, Any]:
     """Trajectory optimisation of the candidate through the scenario. With a parent's trajectory
-    the first attempt is warm, alone (no retry); if it fails, the normal cold solve follows (with
-    the configured retry), so a design is never judged by a parent's poor guess and a warm start
-    costs at most one extra attempt."""
+    the first attempt is warm, alone (no retry, a quarter of the iterations); if it fails, the
+    normal cold solve follows (with the configured retry), so a design is never judged by a
+    parent's poor guess and a useless warm start costs at most a quarter attempt."""
     from morphdrone.solver import SolveOptions, Trajectory, solve
 
     opts = SolveOptions(**options.get("solver", {}))
@@ -66,8 +66,12 @@ def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]
             warm_note = f"warm start unreadable: {exc}"
     traj, attempts, cold_after_warm = None, [], False
     if warm is not None:
-        traj = solve(candidate.design, scenario, dataclasses.replace(opts, retry=False),
-                     warm_start=warm)  # fmt: skip
+        # From a near solution a warm start converges in 10-20 iterations or not at all: a quarter
+        # of the budget bounds what a useless warm start adds to a child that cannot fly.
+        warm_opts = dataclasses.replace(
+            opts, retry=False, max_iterations=max(30, opts.max_iterations // 4)
+        )
+        traj = solve(candidate.design, scenario, warm_opts, warm_start=warm)  # fmt: skip
         attempts.append(f"warm: {traj.status_text}")
         if not traj.success:
             traj, cold_after_warm = None, True
