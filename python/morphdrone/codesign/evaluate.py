@@ -66,12 +66,12 @@ def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]
             warm_note = f"warm start unreadable: {exc}"
     traj, attempts, cold_after_warm = None, [], False
     if warm is not None:
-        # From a near solution a warm start converges in 10-20 iterations or not at all: a quarter
-        # of the budget bounds what a useless warm start adds to a child that cannot fly.
+        # The warm starts that worked in bench_codesign took 10-21 iterations: a quarter of the
+        # budget bounds what a useless one adds to a child that cannot fly.
         warm_opts = dataclasses.replace(
             opts, retry=False, max_iterations=max(30, opts.max_iterations // 4)
         )
-        traj = solve(candidate.design, scenario, warm_opts, warm_start=warm)  # fmt: skip
+        traj = solve(candidate.design, scenario, warm_opts, warm_start=warm)
         attempts.append(f"warm: {traj.status_text}")
         if not traj.success:
             traj, cold_after_warm = None, True
