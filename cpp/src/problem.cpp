@@ -119,7 +119,7 @@ Transcription::Transcription(const Model& model, const Scenario& scenario, const
                dw2 = limits.angular_acceleration * limits.angular_acceleration;
   for (int k = 0; k <= N_; ++k) {
     for (int i = 0; i < 6 + nj_; ++i) direct(k, yo_.dynamics() + i, 0.0, 0.0);
-    for (int i = 0; i < 27; ++i) direct(k, yo_.air_velocity() + i, 0.0, 0.0);
+    for (int i = 0; i < 9; ++i) direct(k, yo_.air_velocity() + i, 0.0, 0.0);
     if (k == 0) continue;
     for (int i = 0; i < yo_.integration_size(); ++i) direct(k, yo_.integration() + i, 0.0, 0.0);
     for (int b = 0; b < 3; ++b) {

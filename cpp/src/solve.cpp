@@ -160,6 +160,14 @@ Eigen::Vector4d quat_from_rpy(double roll, double pitch, double yaw) {
   return quat_multiply(quat_from_yaw_pitch(yaw, pitch), qx);
 }
 
+// Z-Y-X roll, pitch, yaw of a unit quaternion (w x y z).
+Eigen::Vector3d rpy_from_quat(const Eigen::Vector4d& q) {
+  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  const double sp = std::min(std::max(2 * (w * y - z * x), -1.0), 1.0);
+  return {std::atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)), std::asin(sp),
+          std::atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))};
+}
+
 Eigen::Vector4d quat_conjugate(const Eigen::Vector4d& q) {
   return Eigen::Vector4d(q[0], -q[1], -q[2], -q[3]);
 }
@@ -180,22 +188,17 @@ Eigen::Vector3d hermite(const Eigen::Vector3d& p0, const Eigen::Vector3d& m0,
          (t3 - t2) * m1;
 }
 
-// Makes the lifted aerodynamic variables of every knot consistent with its state: the outputs are
-// lifted minus value, so one pass for the air velocities and one for the coefficients.
+// Makes the lifted air velocities of every knot consistent with its state: the outputs are lifted
+// minus kinematic value, and the kinematic value does not depend on the lifted variables.
 void make_lifted_consistent(Transcription& t, std::vector<double>& x, int nj, int first,
                             int last) {
   layout::KnotVariables xv{nj};
   layout::KnotOutputs yo{nj};
-  for (int pass = 0; pass < 2; ++pass) {
-    t.invalidate();
-    for (int k = first; k <= last; ++k) {
-      const Eigen::VectorXd& y = t.outputs(x.data(), k);
-      double* xk = x.data() + t.variable(k, 0);
-      if (pass == 0)
-        for (int i = 0; i < 9; ++i) xk[xv.air_velocity() + i] -= y[yo.air_velocity() + i];
-      else
-        for (int i = 0; i < 18; ++i) xk[xv.aero_coefficients() + i] -= y[yo.aero_coefficients() + i];
-    }
+  t.invalidate();
+  for (int k = first; k <= last; ++k) {
+    const Eigen::VectorXd& y = t.outputs(x.data(), k);
+    double* xk = x.data() + t.variable(k, 0);
+    for (int i = 0; i < 9; ++i) xk[xv.air_velocity() + i] -= y[yo.air_velocity() + i];
   }
   t.invalidate();
 }
@@ -272,6 +275,11 @@ std::vector<double> initial_guess(Transcription& t, const Model& model, const Sc
     if (k > 0)
       while (yaw[k] - yaw[k - 1] < -M_PI) yaw[k] += 2 * M_PI;
   }
+  // the last knot has no forward difference: carry the turn on rather than stop it in one step
+  if (N >= 3) {
+    yaw[N] = 2 * yaw[N - 1] - yaw[N - 2];
+    climb[N] = climb[N - 1];
+  }
   // trim pitch (angle of attack of the base) and thrust for straight flight at the initial speed
   double alpha_trim = 0.0, thrust = 0.3 * limits.thrust;
   {
@@ -316,6 +324,43 @@ std::vector<double> initial_guess(Transcription& t, const Model& model, const Sc
     bank[k] = std::min(std::max(bank[k], bank[k - 1] - roll_rate * dt_of(k)), bank[k - 1] + roll_rate * dt_of(k));
   for (int k = N - 1; k >= 1; --k)
     bank[k] = std::min(std::max(bank[k], bank[k + 1] - roll_rate * dt_of(k + 1)), bank[k + 1] + roll_rate * dt_of(k + 1));
+  // attitude targets, smoothed by a centred moving average (mirrored at the start so the rate
+  // starts at zero, extrapolated at the end): the heading of the path and the rate-limited bank
+  // change rate within a knot or two, which would break the angular-acceleration bound
+  std::vector<Eigen::Vector3d> rpy(N + 1);
+  {
+    std::vector<Eigen::Vector3d> target(N + 1);
+    for (int k = 0; k <= N; ++k) target[k] = {bank[k], -(alpha_trim + climb[k]), yaw[k]};
+    auto at = [&](int i) -> Eigen::Vector3d {
+      if (i < 0) return target[-i];
+      if (i > N) return 2 * target[N] - target[2 * N - i];
+      return target[i];
+    };
+    const int half = 3;
+    for (int k = 0; k <= N; ++k) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (int i = k - half; i <= k + half; ++i) sum += at(i);
+      rpy[k] = sum / (2 * half + 1);
+    }
+  }
+  // then a smooth blend from the scenario's initial attitude into them (say from pitch 0 to the
+  // trim pitch), rather than a jump at knot 1
+  {
+    Eigen::Vector3d offset = rpy_from_quat(sc.initial.quaternion) - rpy[0];
+    offset[2] = std::remainder(offset[2], 2 * M_PI);
+    const double amax = 0.3 * limits.angular_acceleration, wmax = 0.3 * limits.angular_rate;
+    const double delta = offset.cwiseAbs().maxCoeff();
+    const double T = std::max({0.4, std::sqrt(6 * delta / amax), 1.5 * delta / wmax});
+    if (std::getenv("MORPHDRONE_DEBUG"))
+      std::fprintf(stderr, "attitude blend: offset %.4f %.4f %.4f over %.2f s\n", offset[0],
+                   offset[1], offset[2], T);
+    double time = 0.0;
+    for (int k = 0; k <= N; ++k) {
+      if (k > 0) time += dt_of(k);
+      const double r = std::min(time / T, 1.0);
+      rpy[k] += offset * (1 - r * r * (3 - 2 * r));  // smoothstep: zero rate at both ends
+    }
+  }
   // states
   Eigen::Vector3d p = sc.initial.position;
   std::vector<Eigen::Vector4d> quats(N + 1);
@@ -328,7 +373,7 @@ std::vector<double> initial_guess(Transcription& t, const Model& model, const Sc
       v = (curve[k] - curve[k - 1]) / dt_of(k);
       p += dt_of(k) * v;
     }
-    quats[k] = k == 0 ? sc.initial.quaternion : quat_from_rpy(bank[k], -(alpha_trim + climb[k]), yaw[k]);
+    quats[k] = k == 0 ? sc.initial.quaternion : quat_from_rpy(rpy[k][0], rpy[k][1], rpy[k][2]);
     if (k > 0 && quats[k].dot(quats[k - 1]) < 0) quats[k] = -quats[k];
     for (int i = 0; i < 3; ++i) {
       xk[xv.p() + i] = k == 0 ? sc.initial.position[i] : p[i];
@@ -399,7 +444,6 @@ void fill_result(Transcription& t, const Model& model, const Scenario& sc,
   r.thrust = block(xv.u(), 1).row(0).transpose();
   r.thrust_rate = block(xv.u_dot(), 1).row(0).transpose();
   r.air_velocity = block(xv.air_velocity(), 9);
-  r.aero_coefficients = block(xv.aero_coefficients(), 18);
   r.time_steps = Eigen::VectorXd::Zero(N + 1);
   r.time = Eigen::VectorXd::Zero(N + 1);
   for (int k = 1; k <= N; ++k) {
@@ -413,11 +457,13 @@ void fill_result(Transcription& t, const Model& model, const Scenario& sc,
       sc.environment.air_viscosity;
   Data data(m);
   r.aero_angles.resize(6, N + 1);
+  r.aero_coefficients.resize(18, N + 1);
   r.power.resize(1 + nj, N + 1);
   t.invalidate();
   for (int k = 0; k <= N; ++k) {
     const Eigen::VectorXd& y = t.outputs(x.data(), k);
     r.aero_angles.col(k) = y.segment(yo.aero_angles(), 6);
+    r.aero_coefficients.col(k) = y.segment(yo.aero_coefficients(), 18);
     Eigen::VectorXd qvel = Eigen::VectorXd::Zero(6 + nj);
     qvel.tail(nj) = r.joint_velocities.col(k);
     r.power.col(k) = power(m, data, qvel, r.joint_torques.col(k), r.thrust[k]);

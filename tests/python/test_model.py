@@ -159,7 +159,7 @@ def test_knot_derivatives_match_finite_differences(n):
     rng = np.random.default_rng(100 + n)
     model = Model(make_design(n).to_description(aero="zeros"))
     params = model.parameters.copy()
-    # non-zero aerodynamic coefficients so the lifted rows are exercised
+    # non-zero aerodynamic coefficients so the aerodynamic terms are exercised
     from morphdrone.model.parameters import ParameterLayout
 
     layout = ParameterLayout(n)
@@ -186,6 +186,14 @@ def test_knot_derivatives_match_finite_differences(n):
     assert np.max(np.abs(J - J_fd)) <= 1e-5 * max(1.0, np.max(np.abs(J)))
 
     lam = rng.normal(size=J.shape[0])
+    # the coefficient outputs are values for the result, left out of the Lagrangian
+    from morphdrone.model.knot import output_sizes
+
+    k = 0
+    for name, size in output_sizes(model.n_joints):
+        if name == "aero_coefficients":
+            lam[k : k + size] = 0.0
+        k += size
     H = _core.knot_hessian(n, x, xp, dt, params, lam)
     H = np.tril(H) + np.tril(H, -1).T
     H_fd = np.zeros_like(H)

@@ -20,9 +20,8 @@ struct KnotVariables {
   int omega_dot() const { return 5 * nj + 16; }
   int u() const { return 5 * nj + 19; }
   int u_dot() const { return 5 * nj + 20; }
-  int air_velocity() const { return 5 * nj + 21; }
-  int aero_coefficients() const { return 5 * nj + 30; }
-  int size() const { return 5 * nj + 48; }
+  int air_velocity() const { return 5 * nj + 21; }  // lifted, FRD, 3 per body
+  int size() const { return 5 * nj + 30; }
 };
 
 // The integrated states of the previous knot, in the order of the knot function's x_prev input,
@@ -55,8 +54,8 @@ struct PreviousVariables {
 struct KnotOutputs {
   int nj;
   int dynamics() const { return 0; }
-  int air_velocity() const { return 6 + nj; }
-  int aero_coefficients() const { return 15 + nj; }
+  int air_velocity() const { return 6 + nj; }        // lifted minus kinematic value (constraint)
+  int aero_coefficients() const { return 15 + nj; }  // values for the result, not constraints
   int integration() const { return 33 + nj; }  // s, s_dot, tau, u, p, v, omega, q
   int integration_size() const { return 3 * nj + 1 + 3 + 3 + 3 + 4; }
   int aero_angles() const { return integration() + integration_size(); }

@@ -58,7 +58,7 @@ def model_functions(model: SymbolicModel) -> list[ca.Function]:
         jac_rows.append(ca.jacobian(ca.vertcat(v_world, w_world), qvel))
     jacobians = ca.vertcat(*jac_rows)  # (6 * 4) x nv
 
-    external, angles = model.aero_wrenches(Rs, vs, ws)
+    external, angles = model.aero_wrenches(Rs, vs, ws, s)
     zero_acc = SX.zeros(nv)
     generalized_aero = rnea(zero_acc, v, w, s_dot) - rnea(zero_acc, v, w, s_dot, external)
     alpha_beta = ca.vertcat(*[a for pair in angles for a in pair])

@@ -6,10 +6,11 @@ of y_k or simple functions of them, so one generated function shares every commo
 The layouts below are mirrored in cpp/include/morphdrone/layout.hpp (a test checks the sizes).
 
 Knot variables x_k: s, s_dot, s_ddot, tau, tau_dot (n_joints each), p, v, v_dot (3 each, world),
-q (4, w x y z, base to world), omega, omega_dot (3 each, world), u, u_dot (thrust), and two lifted
-blocks: the air velocity of each aerodynamic frame (3 x 3, FRD) and the six coefficients of each body
-(3 x 6). Lifting them makes the expensive coefficient functions depend on three variables each, which
-cuts the Hessian of a knot about fourfold (see docs/model.md).
+q (4, w x y z, base to world), omega, omega_dot (3 each, world), u, u_dot (thrust), and the lifted
+air velocity of each aerodynamic frame (3 x 3, FRD). Lifting it makes the expensive coefficient
+functions depend on three variables each, which keeps the Hessian of a knot small. The coefficients
+themselves are not lifted: 18 more variables and rows per knot made each Ipopt iteration (the sparse
+factorisation) about a third slower for no fewer iterations (docs/optimiser.md).
 Previous knot x_{k-1}: s, s_dot, tau, u, p, v, q, omega (the integrated states).
 """
 
@@ -26,7 +27,7 @@ def knot_variable_sizes(nj: int) -> list[tuple[str, int]]:
     return [
         ("s", nj), ("s_dot", nj), ("s_ddot", nj), ("tau", nj), ("tau_dot", nj),
         ("p", 3), ("v", 3), ("v_dot", 3), ("q", 4), ("omega", 3), ("omega_dot", 3),
-        ("u", 1), ("u_dot", 1), ("air_velocity", 9), ("aero_coefficients", 18),
+        ("u", 1), ("u_dot", 1), ("air_velocity", 9),
     ]  # fmt: skip
 
 
@@ -39,7 +40,7 @@ def output_sizes(nj: int) -> list[tuple[str, int]]:
     return [
         ("dynamics", 6 + nj),
         ("air_velocity", 9),  # lifted air velocity minus its kinematic value
-        ("aero_coefficients", 18),  # lifted coefficients minus the fitted functions
+        ("aero_coefficients", 18),  # the six coefficients of each body (values, not constraints)
         ("int_s", nj), ("int_s_dot", nj), ("int_tau", nj), ("int_u", 1),
         ("int_p", 3), ("int_v", 3), ("int_omega", 3), ("int_q", 4),
         ("aero_angles", 6),  # (alpha, beta) of fuselage, right wing, left wing [rad]
@@ -82,7 +83,7 @@ def knot_function(model: SymbolicModel) -> ca.Function:
     vs, ws, _ = model.link_velocities(s, v_b, w_b, s_dot)
     va_kin = model.aero_relative_velocities(Rs, vs, ws)
     va = [X["air_velocity"][3 * b : 3 * b + 3] for b in range(3)]
-    coef = [X["aero_coefficients"][6 * b : 6 * b + 6] for b in range(3)]
+    coef = [model.aero_coefficients(b, va[b], s) for b in range(3)]
     external: dict = {}
     for b in range(3):
         model.add_external(external, model.aero_links[b], model.aero_wrench(b, va[b], coef[b]))
@@ -102,7 +103,7 @@ def knot_function(model: SymbolicModel) -> ca.Function:
     y = ca.vertcat(
         dynamics,
         *[va[b] - va_kin[b] for b in range(3)],
-        *[coef[b] - model.aero_coefficients(b, va[b]) for b in range(3)],
+        *coef,
         s - Xp["s"] - dt * s_dot,
         s_dot - Xp["s_dot"] - dt * X["s_ddot"],
         X["tau"] - Xp["tau"] - dt * X["tau_dot"],
@@ -141,8 +142,8 @@ def knot_derivatives(model: SymbolicModel) -> tuple[ca.Function, ca.Function, ca
     """The knot function, its Jacobian wrt z = [x, x_prev, dt] (sparse), and the lower triangle of
     the Hessian of lambda . y wrt z.
 
-    The Lagrangian of the lifted coefficient rows, lambda_C . (C - A phi(va)), has the Hessian of
-    -(A^T lambda_C) . phi(va): it is written that way so the weights are formed once."""
+    Outputs that are values for the result, not constraints (the aerodynamic coefficients), are
+    left out of the Lagrangian, so their multipliers are ignored."""
     f = knot_function(model)
     x, xp, dt, params = (f.sx_in(i) for i in range(4))
     y = f(x, xp, dt, params)
@@ -158,11 +159,6 @@ def knot_derivatives(model: SymbolicModel) -> tuple[ca.Function, ca.Function, ca
     for i in range(c0, c0 + cn):
         mask[i] = 0.0
     lagrangian = ca.dot(lam * ca.DM(mask), y)
-    X = split(x, knot_variable_sizes(nj))
-    for b in range(3):
-        weights = model.aero_coefficient_matrix(b).T @ lam[c0 + 6 * b : c0 + 6 * b + 6]
-        va = X["air_velocity"][3 * b : 3 * b + 3]
-        lagrangian = lagrangian - model.aero_basis_weighted(b, va, weights)
     jac = ca.jacobian(y, z)
     hess = ca.tril(ca.hessian(lagrangian, z)[0])
     name = f.name()

@@ -234,8 +234,10 @@ class SymbolicModel:
     def aero_coefficient_matrix(self, b):
         return ca.reshape(self.P(f"aero{b}.coefficients"), basis.N_BASIS, 6).T
 
-    def aero_coefficients(self, b, va):
-        """(C_D, C_L, C_Y, C_l, C_m, C_n) of body b at relative air velocity va (FRD)."""
+    def aero_coefficients(self, b, va, s=None):
+        """(C_D, C_L, C_Y, C_l, C_m, C_n) of body b at relative air velocity va (FRD). The joint
+        positions s are an input for variants whose coefficients depend on them (control surfaces);
+        the morphing variants' bodies do not use them."""
         cos_a, sin_a, cos_b, sin_b, speed2 = self._flow_angles(va)
         reynolds = self.P("air_density") * ca.sqrt(speed2) * self.P(f"aero{b}.chord")
         reynolds = reynolds / self.P("air_viscosity")
@@ -272,12 +274,12 @@ class SymbolicModel:
         else:
             external[link] = wrench
 
-    def aero_wrenches(self, R_links, v_links, w_links):
+    def aero_wrenches(self, R_links, v_links, w_links, s=None):
         """Aerodynamic wrenches on the links (link index -> (force, moment)) and (alpha, beta) of
         each body, evaluated directly (not lifted)."""
         external, angles = {}, []
         for b, va in enumerate(self.aero_relative_velocities(R_links, v_links, w_links)):
-            C = self.aero_coefficients(b, va)
+            C = self.aero_coefficients(b, va, s)
             self.add_external(external, self.aero_links[b], self.aero_wrench(b, va, C))
             angles.append(self.aero_angles(va))
         return external, angles
