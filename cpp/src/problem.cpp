@@ -268,6 +268,57 @@ Transcription::Transcription(const Model& model, const Scenario& scenario, const
   hess_values_.resize(hess_sp_.nnz());
 }
 
+void Transcription::scaling(std::vector<double>& x_scale, std::vector<double>& g_scale) const {
+  auto inv = [](double typical) { return typical > 0 && std::isfinite(typical) ? 1.0 / typical : 1.0; };
+  const double force = std::max(limits_.thrust, 1.0), moment = 0.1 * force;
+  // typical size of each knot variable
+  std::vector<double> xs(nx_, 1.0);
+  for (int j = 0; j < nj_; ++j) {
+    xs[xv_.s_dot() + j] = inv(limits_.joint_velocity[j]);
+    xs[xv_.s_ddot() + j] = inv(limits_.joint_acceleration[j]);
+    xs[xv_.tau() + j] = inv(limits_.joint_torque[j]);
+    xs[xv_.tau_dot() + j] = inv(limits_.joint_torque_rate[j]);
+  }
+  for (int i = 0; i < 3; ++i) {
+    xs[xv_.p() + i] = 0.1;
+    xs[xv_.v() + i] = 0.1;
+    xs[xv_.v_dot() + i] = 0.1;
+    xs[xv_.omega_dot() + i] = inv(limits_.angular_acceleration);
+  }
+  xs[xv_.u()] = inv(limits_.thrust);
+  xs[xv_.u_dot()] = inv(limits_.thrust_rate);
+  for (int i = 0; i < 9; ++i) xs[xv_.air_velocity() + i] = 0.1;
+  x_scale.assign(n_var_, 1.0);
+  for (int k = 0; k <= N_; ++k)
+    for (int i = 0; i < nx_; ++i) x_scale[variable(k, i)] = xs[i];
+  for (int k = 1; k <= N_; ++k) x_scale[time_step_variable(k)] = inv(limits_.time_step_max);
+  // typical size of each knot output used as a constraint row
+  std::vector<double> ys(ny_, 1.0);
+  for (int i = 0; i < 3; ++i) {
+    ys[yo_.dynamics() + i] = inv(force);
+    ys[yo_.dynamics() + 3 + i] = inv(moment);
+  }
+  for (int j = 0; j < nj_; ++j) ys[yo_.dynamics() + 6 + j] = inv(limits_.joint_torque[j]);
+  for (int i = 0; i < 9; ++i) ys[yo_.air_velocity() + i] = 0.1;
+  {  // integration rows carry the units of their integrated state: s, s_dot, tau, u, p, v, omega, q
+    int r = yo_.integration();
+    for (int block : {xv_.s(), xv_.s_dot(), xv_.tau()})
+      for (int j = 0; j < nj_; ++j) ys[r++] = xs[block + j];
+    ys[r++] = xs[xv_.u()];
+    for (int block : {xv_.p(), xv_.v(), xv_.omega()})
+      for (int i = 0; i < 3; ++i) ys[r++] = xs[block + i];
+    for (int i = 0; i < 4; ++i) ys[r++] = xs[xv_.q() + i];
+  }
+  ys[yo_.norms() + 0] = inv(limits_.speed * limits_.speed);
+  ys[yo_.norms() + 1] = inv(limits_.angular_rate * limits_.angular_rate);
+  ys[yo_.norms() + 2] = inv(limits_.angular_acceleration * limits_.angular_acceleration);
+  g_scale.assign(n_constraints(), 1.0);
+  for (size_t i = 0; i < direct_.size(); ++i) g_scale[i] = ys[direct_[i].output];
+  // obstacle rows are distances in metres, time-step links in seconds
+  const size_t link0 = direct_.size() + constraint_composites_.size();
+  for (size_t i = link0; i < g_scale.size(); ++i) g_scale[i] = inv(limits_.time_step_max);
+}
+
 std::string Transcription::describe_constraint(int i) const {
   if (i < static_cast<int>(direct_.size()))
     return "knot " + std::to_string(direct_[i].knot) + " output " + std::to_string(direct_[i].output);

@@ -119,6 +119,17 @@ class Nlp : public Ipopt::TNLP {
     t_.hessian(x, obj_factor, lambda, values);
     return true;
   }
+  bool get_scaling_parameters(Number& obj_scaling, bool& use_x_scaling, Index n,
+                              Number* x_scaling, bool& use_g_scaling, Index m,
+                              Number* g_scaling) override {
+    std::vector<double> xs, gs;
+    t_.scaling(xs, gs);
+    obj_scaling = 1.0;
+    use_x_scaling = use_g_scaling = true;
+    std::copy(xs.begin(), xs.begin() + n, x_scaling);
+    std::copy(gs.begin(), gs.begin() + m, g_scaling);
+    return true;
+  }
   void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L,
                          const Number* z_U, Index m, const Number*, const Number* lambda,
                          Number obj, const Ipopt::IpoptData*,
@@ -248,12 +259,28 @@ std::vector<double> initial_guess(Transcription& t, const Model& model, const Sc
       tan[i] = d * 0.5 * (len_prev + len_next);
     }
   }
-  // positions on the curve, densely, to get arc lengths
+  // knots equally spaced in arc length along each segment, so the speed is constant within a
+  // segment and does not jump where two segments meet (a jump is a large force residual)
   std::vector<Eigen::Vector3d> curve(N + 1);
-  for (int s = 0; s < m; ++s)
-    for (int k = wk[s]; k <= wk[s + 1]; ++k)
-      curve[k] = hermite(wp[s], tan[s], wp[s + 1], tan[s + 1],
-                         double(k - wk[s]) / double(wk[s + 1] - wk[s]));
+  for (int s = 0; s < m; ++s) {
+    const int n = wk[s + 1] - wk[s], fine = 40 * n;
+    std::vector<double> arc(fine + 1, 0.0);
+    Eigen::Vector3d prev = wp[s];
+    for (int i = 1; i <= fine; ++i) {
+      Eigen::Vector3d pt = hermite(wp[s], tan[s], wp[s + 1], tan[s + 1], double(i) / fine);
+      arc[i] = arc[i - 1] + (pt - prev).norm();
+      prev = pt;
+    }
+    for (int k = wk[s]; k <= wk[s + 1]; ++k) {
+      const double target = arc[fine] * double(k - wk[s]) / n;
+      const int i = std::min<int>(
+          static_cast<int>(std::lower_bound(arc.begin(), arc.end(), target) - arc.begin()), fine);
+      const double a0 = i > 0 ? arc[i - 1] : 0.0, a1 = arc[i];
+      const double frac = a1 > a0 ? (target - a0) / (a1 - a0) : 0.0;
+      const double u = (std::max(i - 1, 0) + (i > 0 ? frac : 0.0)) / fine;
+      curve[k] = hermite(wp[s], tan[s], wp[s + 1], tan[s + 1], u);
+    }
+  }
   for (int s = 0; s < m; ++s) {
     double len = 0.0;
     for (int k = wk[s] + 1; k <= wk[s + 1]; ++k) len += (curve[k] - curve[k - 1]).norm();
@@ -666,6 +693,9 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     o.SetIntegerValue("print_level", options.print_level);
     o.SetStringValue("sb", "yes");  // no banner
     o.SetStringValue("mu_strategy", attempt == 0 ? "adaptive" : "monotone");
+    // our physical scaling (Transcription::scaling) rather than Ipopt's gradient-based one: on
+    // bench/bench_options.py it cut the 90th percentile of iterations from 367 to 170
+    o.SetStringValue("nlp_scaling_method", "user-scaling");
     o.SetNumericValue("bound_push", 1e-6);
     o.SetNumericValue("bound_frac", 1e-6);
     for (const auto& [name, value] : options.ipopt) {

@@ -46,6 +46,10 @@ class Transcription {
   void jacobian(const double* x, double* values);
   void hessian(const double* x, double obj_factor, const double* lambda, double* values);
 
+  // Scaling factors of the variables and constraint rows (Ipopt's user scaling: the solver works
+  // on scale * value), from the limits: so that every scaled quantity is of order one.
+  void scaling(std::vector<double>& x_scale, std::vector<double>& g_scale) const;
+
   // Knot outputs y_k at x (after any of the calls above with the same x).
   const Eigen::VectorXd& outputs(const double* x, int knot);
   std::string describe_constraint(int i) const;

@@ -35,7 +35,7 @@ from morphdrone.codesign import (
 )
 from morphdrone.design import Design, load_example
 from morphdrone.design.design import WING_Y
-from morphdrone.scenarios import codesign_scenarios
+from morphdrone.scenarios import codesign_scenarios, load_scenario
 from morphdrone.store import ResultStore
 
 REPO = Path(__file__).resolve().parents[2]
@@ -286,6 +286,42 @@ def test_same_seed_same_front(tmp_path, reference_run):
     # 1 or 2 workers: the order in which results arrive does not matter
     assert final_state(tmp_path / "r0") == reference_run
     assert final_state(tmp_path / "r1")[1] != reference_run[1]
+
+
+def test_screening_skips_the_other_scenarios_of_designs_that_fail_the_first(tmp_path):
+    two = [SCENARIO, "validation:d=40,gamma=0,r=0,v=10,pitch=0"]
+    plain = tmp_path / "plain"
+    screened = tmp_path / "screened"
+    run_codesign(RunConfig.from_dict(surrogate_config(scenarios=two)), plain, workers=1,
+                 progress=False)  # fmt: skip
+    run_codesign(RunConfig.from_dict(surrogate_config(scenarios=two, screening=True)), screened,
+                 workers=1, progress=False)  # fmt: skip
+    # the surrogate fails a design on every scenario or none: screening changes no fitness
+    assert final_state(screened)[:2] == final_state(plain)[:2]
+    with ResultStore(screened / "results.sqlite") as store:
+        rows = store.results()
+    first, second = (load_scenario(s).scenario_id() for s in two)
+    by_design: dict = {}
+    for r in rows:
+        by_design.setdefault(r["design_id"], {})[r["scenario_id"]] = r
+    failed = [d for d, r in by_design.items() if not r[first]["success"]]
+    flown = [d for d, r in by_design.items() if r[first]["success"]]
+    assert failed and flown
+    for d in failed:  # stored, failed, marked as not flown
+        assert not by_design[d][second]["success"]
+        assert by_design[d][second]["extra"].get("skipped")
+        assert "screening" in by_design[d][second]["status"]
+    for d in flown:
+        assert not by_design[d][second]["extra"].get("skipped")
+    # a run that does not screen treats the skipped rows as missing and solves them
+    from morphdrone.codesign.nsga import _ReportingStore
+
+    ohash = rows[0]["options_hash"]
+    keys = [(d, second) for d in failed]
+    assert (
+        _ReportingStore(screened / "results.sqlite", screening=False).missing(keys, ohash) == keys
+    )
+    assert _ReportingStore(screened / "results.sqlite", screening=True).missing(keys, ohash) == []
 
 
 def test_dask_scheduler_same_front(tmp_path, reference_run):

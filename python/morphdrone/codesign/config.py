@@ -8,6 +8,8 @@
     scenarios: [slalom:v=8,pitch=0, ...]   # built-in names or scenario YAML files
     solver: {max_cpu_time: 60}             # any SolveOptions field
     warm_start: true            # start a child's solve from a parent's trajectory
+    screening: false            # true: fly the first scenario first; a design that fails it is
+                                # not flown through the others, which count as failed
     failure_value: 1.0e6        # energy and time of a failed scenario
     evaluator: solver           # or surrogate (closed form, for tests and benchmarks)
     design_space: {...}         # see morphdrone.codesign.space.DesignSpace.from_dict
@@ -43,6 +45,7 @@ _KEYS = {
     "scenarios",
     "solver",
     "warm_start",
+    "screening",
     "failure_value",
     "evaluator",
     "evaluator_delay",
@@ -65,6 +68,7 @@ class RunConfig:
     scenarios: tuple[str, ...] = ()
     solver: dict[str, Any] = field(default_factory=dict)
     warm_start: bool = True
+    screening: bool = False
     failure_value: float = 1.0e6
     evaluator: str = "solver"
     evaluator_delay: float = 0.0  # surrogate only: seconds of sleep per evaluation
@@ -105,6 +109,7 @@ class RunConfig:
             "scenarios": list(self.scenarios),
             "solver": dict(self.solver),
             "warm_start": self.warm_start,
+            "screening": self.screening,
             "failure_value": self.failure_value,
             "evaluator": self.evaluator,
             "evaluator_delay": self.evaluator_delay,
@@ -198,6 +203,9 @@ class RunConfig:
         warm = merged.get("warm_start", True)
         if not isinstance(warm, bool):
             raise CodesignError(f"warm_start must be true or false, got {warm!r}")
+        screening = merged.get("screening", False)
+        if not isinstance(screening, bool):
+            raise CodesignError(f"screening must be true or false, got {screening!r}")
         failure = _positive(merged.get("failure_value", 1.0e6), "failure_value")
         evaluator = merged.get("evaluator", "solver")
         if evaluator not in EVALUATORS:
@@ -227,6 +235,7 @@ class RunConfig:
             scenarios=tuple(names),
             solver=dict(solver),
             warm_start=warm,
+            screening=screening,
             failure_value=failure,
             evaluator=evaluator,
             evaluator_delay=float(delay),

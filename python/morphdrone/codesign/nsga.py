@@ -107,13 +107,21 @@ class _ReportingStore(ResultStore):
     bar), and treats a stored *error* (the evaluator raised or its worker died: a broken install,
     not a design that cannot fly) as missing, so that it is computed again and replaced."""
 
-    def __init__(self, path: str | os.PathLike, on_put: Any = None) -> None:
+    def __init__(
+        self, path: str | os.PathLike, on_put: Any = None, screening: bool = False
+    ) -> None:
         super().__init__(path)
         self.on_put = on_put
+        self.screening = screening
 
     def is_error(self, design_id: str, scenario_id: str, options_hash: str) -> bool:
+        """A stored error, or a scenario skipped by screening when this run does not screen."""
         r = self.get(design_id, scenario_id, options_hash)
-        return r is not None and bool(r["extra"].get("error"))
+        if r is None:
+            return False
+        return bool(r["extra"].get("error")) or (
+            not self.screening and bool(r["extra"].get("skipped"))
+        )
 
     def missing(self, keys: Any, options_hash: str | None = None) -> list[tuple[str, ...]]:
         keys = [tuple(k) for k in keys]
@@ -163,7 +171,7 @@ class CodesignRun:
         self.options = config.sweep_options()
         self.ohash = options_hash(self.options)
         self.traj_dir = self.out_dir / "trajectories"
-        self.store = _ReportingStore(self.out_dir / "results.sqlite")
+        self.store = _ReportingStore(self.out_dir / "results.sqlite", screening=config.screening)
         self.history: list[GenerationRecord] = []
         self._designs: dict[str, Any] = {}
         self._random_state: Any = None  # the search's own stream of `random` and numpy numbers
@@ -286,16 +294,25 @@ class CodesignRun:
 
         self.store.on_put = on_put
         try:
-            if todo:
-                run_sweep(
-                    tasks,
-                    evaluate,
-                    self.store,
-                    workers=self.workers,
-                    scheduler=self.scheduler,
-                    progress=False,
-                    options=self.options,
-                )
+            phases = [tasks]
+            if self.config.screening and len(self.scenario_ids) > 1:
+                first = self.scenario_ids[0]
+                phases = [[t for t in tasks if t.scenario_id == first],
+                          [t for t in tasks if t.scenario_id != first]]  # fmt: skip
+            for phase, phase_tasks in enumerate(phases):
+                if phase == 1:
+                    phase_tasks = self._screen(phase_tasks)
+                if self.store.missing([(t.design_id, t.scenario_id) for t in phase_tasks],
+                                      self.ohash):  # fmt: skip
+                    run_sweep(
+                        phase_tasks,
+                        evaluate,
+                        self.store,
+                        workers=self.workers,
+                        scheduler=self.scheduler,
+                        progress=False,
+                        options=self.options,
+                    )
         finally:
             self.store.on_put = None
             bar.close()
@@ -315,6 +332,22 @@ class CodesignRun:
                 ind.fitness.values, ind.n_failed = first.fitness.values, first.n_failed
         rec.wall_time = time.perf_counter() - t0
         return rec
+
+    def _screen(self, tasks: list[Task]) -> list[Task]:
+        """The tasks of designs that flew the first scenario; for the others, each remaining
+        scenario is stored as failed without a solve (extra.skipped), so fitness, resume and the
+        store's record stay complete."""
+        first = self.scenario_ids[0]
+        keep = []
+        for t in tasks:
+            r0 = self.store.get(t.design_id, first, self.ohash)
+            if r0 is not None and r0["success"]:
+                keep.append(t)
+            elif self.store.get(t.design_id, t.scenario_id, self.ohash) is None:
+                status = f"not flown: failed the screening scenario {first}"
+                self.store.put(t.design_id, t.scenario_id, self.ohash,
+                               {"success": False, "status": status, "skipped": True})  # fmt: skip
+        return keep
 
     def _assign_fitness(self, individuals: list[Individual]) -> None:
         fail = self.config.failure_value

@@ -18,6 +18,9 @@ scenarios:
 # aero models ~490: such designs are lost to the quick preset, not to the paper one).
 solver: {max_iterations: 200, retry: false}
 warm_start: true
+# Most random designs cannot fly: each is flown through the first scenario alone, and only those
+# that fly it go on to the other four (a design that fails it counts as failing all five).
+screening: true
 failure_value: 1000000.0
 design_space:
   x: {min: -0.4, max: -0.1, step: 0.05}
