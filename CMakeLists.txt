@@ -21,7 +21,8 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(LAPACK REQUIRED)
 
 # ---------------------------------------------------------------- generated model (build step)
-set(MORPHDRONE_VARIANTS 0 1 2 3)
+# joints per wing of the morphing variants, and "fw" the fixed-wing variant (model/fixed_wing.py)
+set(MORPHDRONE_VARIANTS n0 n1 n2 n3 fw)
 set(MORPHDRONE_MODEL_FUNCTIONS
     model_NN_rnea model_NN_mass_matrix model_NN_bias model_NN_kinematics
     model_NN_frame_jacobians model_NN_aero model_NN_propulsion model_NN_power
@@ -30,7 +31,7 @@ set(GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(GEN_SOURCES "")
 foreach(n ${MORPHDRONE_VARIANTS})
   foreach(f ${MORPHDRONE_MODEL_FUNCTIONS})
-    string(REPLACE "NN" "n${n}" name ${f})
+    string(REPLACE "NN" "${n}" name ${f})
     list(APPEND GEN_SOURCES ${GEN_DIR}/md_${name}.c)
   endforeach()
 endforeach()

@@ -15,14 +15,24 @@ using namespace morphdrone;
 PYBIND11_MODULE(_core, m) {
   m.doc() = "morphdrone C++ core: generated multibody model and trajectory optimiser";
 
+  py::enum_<ModelKind>(m, "ModelKind")
+      .value("morphing", ModelKind::morphing)
+      .value("fixed_wing", ModelKind::fixed_wing);
   py::class_<Model>(m, "Model")
       .def(py::init<int, Eigen::VectorXd>(), py::arg("joints_per_wing"), py::arg("parameters"))
+      .def(py::init<ModelKind, Eigen::VectorXd, int>(), py::arg("kind"), py::arg("parameters"),
+           py::arg("joints_per_wing") = 0)
+      .def_static("fixed_wing", &Model::fixed_wing, py::arg("parameters"))
       .def_readonly("joints_per_wing", &Model::joints_per_wing)
+      .def_readonly("kind", &Model::kind)
       .def_readwrite("parameters", &Model::parameters)
       .def_property_readonly("n_joints", &Model::n_joints)
       .def_property_readonly("nq", &Model::nq)
       .def_property_readonly("nv", &Model::nv)
-      .def_static("parameter_count", &Model::parameter_count);
+      .def_static("parameter_count", py::overload_cast<int>(&Model::parameter_count))
+      .def_static("parameter_count",
+                  py::overload_cast<ModelKind, int>(&Model::parameter_count), py::arg("kind"),
+                  py::arg("joints_per_wing") = 0);
   py::class_<Data>(m, "Data").def(py::init<const Model&>());
 
   py::class_<Kinematics>(m, "Kinematics")
@@ -162,10 +172,19 @@ PYBIND11_MODULE(_core, m) {
 #undef MD_FIELD
 
   // The per-knot function of the optimiser and its derivatives, dense, for tests and tools.
-  auto knot_call = [](int joints_per_wing, int which, const Eigen::VectorXd& x,
+  // Variant: joints per wing (int) or "fw" for the fixed wing.
+  auto functions_of = [](const py::object& variant) -> const VariantFunctions& {
+    if (py::isinstance<py::str>(variant)) {
+      if (variant.cast<std::string>() == "fw") return fixed_wing_functions();
+      throw std::invalid_argument("variant must be joints per wing 0..3 or 'fw', got '" +
+                                  variant.cast<std::string>() + "'");
+    }
+    return variant_functions(variant.cast<int>());
+  };
+  auto knot_call = [=](const py::object& variant, int which, const Eigen::VectorXd& x,
                       const Eigen::VectorXd& x_prev, double dt, const Eigen::VectorXd& params,
                       const Eigen::VectorXd& lambda) {
-    const auto& v = variant_functions(joints_per_wing);
+    const auto& v = functions_of(variant);
     const GeneratedFunction* f = which == 0 ? v.knot : which == 1 ? v.knot_jac : v.knot_hess;
     Evaluator e(*f);
     auto check = [&](const Eigen::VectorXd& a, int i, const char* what) {
@@ -189,22 +208,22 @@ PYBIND11_MODULE(_core, m) {
       for (int k = sp.colind[c]; k < sp.colind[c + 1]; ++k) out(sp.row[k], c) = nz[k];
     return out;
   };
-  m.def("knot", [=](int n, const Eigen::VectorXd& x, const Eigen::VectorXd& xp, double dt,
+  m.def("knot", [=](const py::object& n, const Eigen::VectorXd& x, const Eigen::VectorXd& xp, double dt,
                     const Eigen::VectorXd& p) { return knot_call(n, 0, x, xp, dt, p, {}); });
-  m.def("knot_jacobian", [=](int n, const Eigen::VectorXd& x, const Eigen::VectorXd& xp, double dt,
+  m.def("knot_jacobian", [=](const py::object& n, const Eigen::VectorXd& x, const Eigen::VectorXd& xp, double dt,
                              const Eigen::VectorXd& p) { return knot_call(n, 1, x, xp, dt, p, {}); });
-  m.def("knot_hessian", [=](int n, const Eigen::VectorXd& x, const Eigen::VectorXd& xp, double dt,
+  m.def("knot_hessian", [=](const py::object& n, const Eigen::VectorXd& x, const Eigen::VectorXd& xp, double dt,
                             const Eigen::VectorXd& p, const Eigen::VectorXd& lam) {
     return knot_call(n, 2, x, xp, dt, p, lam);
   }, "Lower triangle of the Hessian of lambda . y with respect to z = [x, x_prev, dt].");
 
   m.def(
       "benchmark_knot",
-      [](int n, const Eigen::VectorXd& x, const Eigen::VectorXd& xp, double dt,
+      [=](const py::object& n, const Eigen::VectorXd& x, const Eigen::VectorXd& xp, double dt,
          const Eigen::VectorXd& p, const Eigen::VectorXd& lam, int repeats) {
         // median wall time of one evaluation of the knot function, its Jacobian and Hessian, with
         // the buffers the optimiser uses (no Python in the timed loop)
-        const auto& v = variant_functions(n);
+        const auto& v = functions_of(n);
         py::dict out;
         for (auto [name, f] : {std::pair{"value", v.knot}, {"jacobian", v.knot_jac},
                                {"hessian", v.knot_hess}}) {

@@ -48,6 +48,17 @@
 #include "md_knot_n3.h"
 #include "md_knot_n3_jac.h"
 #include "md_knot_n3_hess.h"
+#include "md_model_fw_rnea.h"
+#include "md_model_fw_mass_matrix.h"
+#include "md_model_fw_bias.h"
+#include "md_model_fw_kinematics.h"
+#include "md_model_fw_frame_jacobians.h"
+#include "md_model_fw_aero.h"
+#include "md_model_fw_propulsion.h"
+#include "md_model_fw_power.h"
+#include "md_knot_fw.h"
+#include "md_knot_fw_jac.h"
+#include "md_knot_fw_hess.h"
 
 namespace morphdrone {
 namespace {
@@ -99,6 +110,17 @@ const GeneratedFunction k_md_model_n3_power = MD_FUNCTION(md_model_n3_power);
 const GeneratedFunction k_md_knot_n3 = MD_FUNCTION(md_knot_n3);
 const GeneratedFunction k_md_knot_n3_jac = MD_FUNCTION(md_knot_n3_jac);
 const GeneratedFunction k_md_knot_n3_hess = MD_FUNCTION(md_knot_n3_hess);
+const GeneratedFunction k_md_model_fw_rnea = MD_FUNCTION(md_model_fw_rnea);
+const GeneratedFunction k_md_model_fw_mass_matrix = MD_FUNCTION(md_model_fw_mass_matrix);
+const GeneratedFunction k_md_model_fw_bias = MD_FUNCTION(md_model_fw_bias);
+const GeneratedFunction k_md_model_fw_kinematics = MD_FUNCTION(md_model_fw_kinematics);
+const GeneratedFunction k_md_model_fw_frame_jacobians = MD_FUNCTION(md_model_fw_frame_jacobians);
+const GeneratedFunction k_md_model_fw_aero = MD_FUNCTION(md_model_fw_aero);
+const GeneratedFunction k_md_model_fw_propulsion = MD_FUNCTION(md_model_fw_propulsion);
+const GeneratedFunction k_md_model_fw_power = MD_FUNCTION(md_model_fw_power);
+const GeneratedFunction k_md_knot_fw = MD_FUNCTION(md_knot_fw);
+const GeneratedFunction k_md_knot_fw_jac = MD_FUNCTION(md_knot_fw_jac);
+const GeneratedFunction k_md_knot_fw_hess = MD_FUNCTION(md_knot_fw_hess);
 
 const VariantFunctions k_variants[4] = {
     {&k_md_model_n0_rnea, &k_md_model_n0_mass_matrix, &k_md_model_n0_bias, &k_md_model_n0_kinematics, &k_md_model_n0_frame_jacobians, &k_md_model_n0_aero, &k_md_model_n0_propulsion, &k_md_model_n0_power, &k_md_knot_n0, &k_md_knot_n0_jac, &k_md_knot_n0_hess},
@@ -106,6 +128,9 @@ const VariantFunctions k_variants[4] = {
     {&k_md_model_n2_rnea, &k_md_model_n2_mass_matrix, &k_md_model_n2_bias, &k_md_model_n2_kinematics, &k_md_model_n2_frame_jacobians, &k_md_model_n2_aero, &k_md_model_n2_propulsion, &k_md_model_n2_power, &k_md_knot_n2, &k_md_knot_n2_jac, &k_md_knot_n2_hess},
     {&k_md_model_n3_rnea, &k_md_model_n3_mass_matrix, &k_md_model_n3_bias, &k_md_model_n3_kinematics, &k_md_model_n3_frame_jacobians, &k_md_model_n3_aero, &k_md_model_n3_propulsion, &k_md_model_n3_power, &k_md_knot_n3, &k_md_knot_n3_jac, &k_md_knot_n3_hess},
 };
+
+// The fixed-wing variant (python/morphdrone/model/fixed_wing.py).
+const VariantFunctions k_fixed_wing = {&k_md_model_fw_rnea, &k_md_model_fw_mass_matrix, &k_md_model_fw_bias, &k_md_model_fw_kinematics, &k_md_model_fw_frame_jacobians, &k_md_model_fw_aero, &k_md_model_fw_propulsion, &k_md_model_fw_power, &k_md_knot_fw, &k_md_knot_fw_jac, &k_md_knot_fw_hess};
 
 }  // namespace
 
@@ -132,6 +157,8 @@ const VariantFunctions& variant_functions(int joints_per_wing) {
                                 std::to_string(joints_per_wing));
   return k_variants[joints_per_wing];
 }
+
+const VariantFunctions& fixed_wing_functions() { return k_fixed_wing; }
 
 Evaluator::Evaluator(const GeneratedFunction& f) : f_(&f) {
   for (casadi_int_t i = 0; i < f.n_in(); ++i) in_sparsity_.push_back(Sparsity::from_casadi(f.sparsity_in(i)));

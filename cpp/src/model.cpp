@@ -16,24 +16,40 @@ void check_size(const Eigen::VectorXd& v, int n, const char* what) {
 }  // namespace
 
 int Model::parameter_count(int joints_per_wing) {
-  Evaluator e(*variant_functions(joints_per_wing).bias);
+  return parameter_count(ModelKind::morphing, joints_per_wing);
+}
+
+int Model::parameter_count(ModelKind kind, int joints_per_wing) {
+  const VariantFunctions& v =
+      kind == ModelKind::fixed_wing ? fixed_wing_functions() : variant_functions(joints_per_wing);
+  Evaluator e(*v.bias);
   return e.sparsity_in(2).nnz();
 }
 
 Model::Model(int joints_per_wing_, Eigen::VectorXd parameters_)
-    : joints_per_wing(joints_per_wing_), parameters(std::move(parameters_)) {
-  check_size(parameters, parameter_count(joints_per_wing), "model parameters");
+    : Model(ModelKind::morphing, std::move(parameters_), joints_per_wing_) {}
+
+Model::Model(ModelKind kind_, Eigen::VectorXd parameters_, int joints_per_wing_)
+    : joints_per_wing(kind_ == ModelKind::fixed_wing ? 0 : joints_per_wing_),
+      parameters(std::move(parameters_)),
+      kind(kind_) {
+  check_size(parameters, parameter_count(kind, joints_per_wing), "model parameters");
+}
+
+const VariantFunctions& variant_functions(const Model& model) {
+  return model.kind == ModelKind::fixed_wing ? fixed_wing_functions()
+                                             : variant_functions(model.joints_per_wing);
 }
 
 Data::Data(const Model& m)
-    : rnea(*variant_functions(m.joints_per_wing).rnea),
-      mass_matrix(*variant_functions(m.joints_per_wing).mass_matrix),
-      bias(*variant_functions(m.joints_per_wing).bias),
-      kinematics(*variant_functions(m.joints_per_wing).kinematics),
-      frame_jacobians(*variant_functions(m.joints_per_wing).frame_jacobians),
-      aero(*variant_functions(m.joints_per_wing).aero),
-      propulsion(*variant_functions(m.joints_per_wing).propulsion),
-      power(*variant_functions(m.joints_per_wing).power) {}
+    : rnea(*variant_functions(m).rnea),
+      mass_matrix(*variant_functions(m).mass_matrix),
+      bias(*variant_functions(m).bias),
+      kinematics(*variant_functions(m).kinematics),
+      frame_jacobians(*variant_functions(m).frame_jacobians),
+      aero(*variant_functions(m).aero),
+      propulsion(*variant_functions(m).propulsion),
+      power(*variant_functions(m).power) {}
 
 Eigen::VectorXd rnea(const Model& model, Data& data, const Eigen::VectorXd& qpos,
                      const Eigen::VectorXd& qvel, const Eigen::VectorXd& qacc) {

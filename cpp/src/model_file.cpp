@@ -15,6 +15,7 @@ ModelFile load_model_file(const std::string& path) {
   if (!std::getline(in, line) || line != "morphdrone-model/1")
     throw std::runtime_error(path + ": not a morphdrone-model/1 file (first line '" + line + "')");
   std::map<std::string, std::vector<double>> entries;
+  std::map<std::string, std::string> kinds;
   ModelFile out;
   int number = 1;
   while (std::getline(in, line)) {
@@ -24,6 +25,10 @@ ModelFile load_model_file(const std::string& path) {
     if (!(s >> key)) continue;
     if (key == "name") {
       std::getline(s >> std::ws, out.name);
+      continue;
+    }
+    if (key == "kind") {
+      s >> kinds[key];
       continue;
     }
     std::vector<double> values;
@@ -49,11 +54,20 @@ ModelFile load_model_file(const std::string& path) {
   auto vec = [](const std::vector<double>& v) {
     return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
   };
-  const int n = static_cast<int>(get("joints_per_wing", 1)[0]);
+  // `kind fixed_wing` selects the fixed-wing variant; files without `kind` are morphing drones.
+  ModelKind kind = ModelKind::morphing;
+  if (auto it = kinds.find("kind"); it != kinds.end()) {
+    if (it->second == "fixed_wing")
+      kind = ModelKind::fixed_wing;
+    else if (it->second != "morphing")
+      throw std::runtime_error(path + ": entry 'kind' is '" + it->second +
+                               "'; allowed are morphing and fixed_wing");
+  }
+  const int n = kind == ModelKind::fixed_wing ? 0 : static_cast<int>(get("joints_per_wing", 1)[0]);
   const auto& p = get("parameters", -1);
-  out.model = Model(n, vec(p));  // checks the parameter count for the variant
+  out.model = Model(kind, vec(p), n);  // checks the parameter count for the variant
   out.controller_weight = get("controller_weight", 1)[0];
-  const int nj = 2 * n;
+  const int nj = out.model.n_joints();
   Limits& l = out.limits;
   l.joint_position_lower = vec(get("joint_position_lower", nj));
   l.joint_position_upper = vec(get("joint_position_upper", nj));

@@ -22,9 +22,9 @@ Transcription::Transcription(const Model& model, const Scenario& scenario, const
       nj_(model.n_joints()),
       xv_{model.n_joints()},
       yo_{model.n_joints()},
-      f_(*variant_functions(model.joints_per_wing).knot),
-      f_jac_(*variant_functions(model.joints_per_wing).knot_jac),
-      f_hess_(*variant_functions(model.joints_per_wing).knot_hess) {
+      f_(*variant_functions(model).knot),
+      f_jac_(*variant_functions(model).knot_jac),
+      f_hess_(*variant_functions(model).knot_hess) {
   nx_ = xv_.size();
   nxp_ = layout::PreviousVariables{nj_}.size();
   nz_ = nx_ + nxp_ + 1;

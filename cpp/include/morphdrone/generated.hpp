@@ -28,7 +28,7 @@ struct Sparsity {
   static Sparsity from_casadi(const casadi_int_t* sp);
 };
 
-// The functions of one model variant (joints per wing 0..3).
+// The functions of one model variant (morphing: joints per wing 0..3; or the fixed wing).
 struct VariantFunctions {
   const GeneratedFunction* rnea;
   const GeneratedFunction* mass_matrix;
@@ -45,6 +45,8 @@ struct VariantFunctions {
 
 // Throws std::invalid_argument for a joint count without generated code.
 const VariantFunctions& variant_functions(int joints_per_wing);
+// The fixed-wing variant: one airframe with aileron, elevator and rudder joints.
+const VariantFunctions& fixed_wing_functions();
 
 // Evaluates one generated function with its own buffers; outputs are dense-or-sparse nonzeros as
 // CasADi lays them out (column-major nonzeros).

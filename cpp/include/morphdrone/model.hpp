@@ -12,18 +12,35 @@
 
 namespace morphdrone {
 
+// Which generated variant a model uses: a morphing drone (joints_per_wing 0..3 per wing) or the
+// fixed wing (one airframe with aileron, elevator and rudder joints, in that order).
+enum class ModelKind { morphing, fixed_wing };
+constexpr int kFixedWingJoints = 3;
+
 struct Model {
-  int joints_per_wing = 0;
+  int joints_per_wing = 0;  // morphing only; 0 for the fixed wing
   Eigen::VectorXd parameters;
+  ModelKind kind = ModelKind::morphing;
 
   Model() = default;
-  // Throws std::invalid_argument when the parameter vector does not fit the variant.
+  // A morphing drone. Throws std::invalid_argument when the parameter vector does not fit.
   Model(int joints_per_wing, Eigen::VectorXd parameters);
-  int n_joints() const { return 2 * joints_per_wing; }
+  // Any kind (joints_per_wing is ignored for the fixed wing).
+  Model(ModelKind kind, Eigen::VectorXd parameters, int joints_per_wing = 0);
+  static Model fixed_wing(Eigen::VectorXd parameters) {
+    return Model(ModelKind::fixed_wing, std::move(parameters));
+  }
+  int n_joints() const {
+    return kind == ModelKind::fixed_wing ? kFixedWingJoints : 2 * joints_per_wing;
+  }
   int nq() const { return 7 + n_joints(); }
   int nv() const { return 6 + n_joints(); }
   static int parameter_count(int joints_per_wing);
+  static int parameter_count(ModelKind kind, int joints_per_wing = 0);
 };
+
+// The generated functions of a model's variant.
+const VariantFunctions& variant_functions(const Model& model);
 
 class Data {
  public:

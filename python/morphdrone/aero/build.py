@@ -210,6 +210,10 @@ def _asb_airplane(geo: BodyGeometry):
         root = (x0, y0, z0 - s.span) if (s.vertical and s.mirrored) else (x0, y0, z0)
         tip = (x0, y0, z0 + s.span) if s.vertical else (x0, y0 + s.span, z0)
         af = asb.Airfoil(s.airfoil)
+        flap = getattr(s, "flap", None)  # (hinge x/c, deflection deg TE toward -normal)
+        if flap is not None and flap[1] != 0.0:
+            # The VLM meshes the camber line, so a deflected flap is a change of camber.
+            af = af.add_control_surface(deflection=flap[1], hinge_point_x=flap[0])
         xsecs = [
             asb.WingXSec(xyz_le=list(root), chord=s.chord, twist=s.incidence_deg, airfoil=af),
             asb.WingXSec(xyz_le=list(tip), chord=s.chord, twist=s.incidence_deg, airfoil=af),
@@ -288,14 +292,25 @@ def _flat_plate_cf(re: np.ndarray) -> np.ndarray:
 _NF_CACHE: dict[str, dict] = {}
 
 
-def _section_cd(airfoil: str, alpha_deg: np.ndarray, reynolds: np.ndarray) -> np.ndarray:
+def _section_cd(
+    airfoil: str, alpha_deg: np.ndarray, reynolds: np.ndarray, flap: tuple | None = None
+) -> np.ndarray:
+    """NeuralFoil section drag; `flap` = (hinge x/c, deflection deg, trailing edge down) deflects
+    a trailing-edge flap of the section first."""
     import aerosandbox as asb
     import neuralfoil as nf
 
-    if airfoil not in _NF_CACHE:
-        _NF_CACHE[airfoil] = asb.KulfanAirfoil(airfoil).kulfan_parameters
+    key = airfoil if flap is None or flap[1] == 0.0 else f"{airfoil}|{flap[0]}|{flap[1]}"
+    if key not in _NF_CACHE:
+        if key == airfoil:
+            _NF_CACHE[key] = asb.KulfanAirfoil(airfoil).kulfan_parameters
+        else:
+            deflected = asb.Airfoil(airfoil).add_control_surface(
+                deflection=flap[1], hinge_point_x=flap[0]
+            )
+            _NF_CACHE[key] = deflected.to_kulfan_airfoil().kulfan_parameters
     out = nf.get_aero_from_kulfan_parameters(
-        _NF_CACHE[airfoil], alpha=alpha_deg, Re=np.maximum(reynolds, 1e4), model_size="large"
+        _NF_CACHE[key], alpha=alpha_deg, Re=np.maximum(reynolds, 1e4), model_size="large"
     )
     return np.asarray(out["CD"], dtype=float)
 
@@ -319,7 +334,11 @@ def viscous_forces(geo: BodyGeometry, d: np.ndarray, reynolds: np.ndarray) -> np
         ar = s.aspect_ratio
         alpha_eff = alpha_sec * ar / (2 + np.sqrt(ar**2 + 4))  # Helmbold: a_3D / 2 pi
         re_sec = reynolds * speed_n * s.chord / geo.c_ref
-        cd = _section_cd(s.airfoil, alpha_eff, re_sec)
+        flap = getattr(s, "flap", None)
+        if flap is not None and s.vertical:
+            # A vertical surface's section "up" is -y (geometry), the angle here is about +y.
+            flap = (flap[0], -flap[1])
+        cd = _section_cd(s.airfoil, alpha_eff, re_sec, flap)
         area = s.area / geo.s_ref
         in_plane = (np.outer(d_c, [1.0, 0.0, 0.0]) + np.outer(d_n, normal)) / np.maximum(
             speed_n, 1e-12

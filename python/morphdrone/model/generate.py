@@ -18,14 +18,28 @@ from .knot import knot_derivatives
 from .symbolic import SymbolicModel
 
 VARIANTS = (0, 1, 2, 3)
+FIXED_WING = "fw"  # the fixed-wing variant (model/fixed_wing.py): md_model_fw_*, md_knot_fw*
+ALL_VARIANTS = (*VARIANTS, FIXED_WING)
 
 
-def functions_of_variant(n: int) -> list[ca.Function]:
-    model = SymbolicModel(n)
+def _renamed(f: ca.Function, old: str, new: str) -> ca.Function:
+    args = f.sx_in()
+    return ca.Function(f.name().replace(old, new), args, f.call(args), f.name_in(), f.name_out())
+
+
+def functions_of_variant(n: int | str) -> list[ca.Function]:
+    if n == FIXED_WING:
+        from .fixed_wing import FixedWingModel
+
+        model = FixedWingModel()
+        fs = [*model_functions(model), *knot_derivatives(model)]
+        # model_functions and knot_function name variants "n<N>"; this one is "fw".
+        return [_renamed(f, "_nfw", "_fw") for f in fs]
+    model = SymbolicModel(int(n))
     return [*model_functions(model), *knot_derivatives(model)]
 
 
-def generate(out: Path, variants=VARIANTS) -> list[Path]:
+def generate(out: Path, variants=ALL_VARIANTS) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     written = []
     for n in variants:
@@ -42,9 +56,11 @@ def generate(out: Path, variants=VARIANTS) -> list[Path]:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", type=Path, required=True, help="output folder")
-    parser.add_argument("--variants", type=int, nargs="*", default=list(VARIANTS))
+    parser.add_argument("--variants", nargs="*", default=list(ALL_VARIANTS),
+                        help="joints per wing 0..3 and/or 'fw' (fixed wing)")
     args = parser.parse_args(argv)
-    generate(args.out, args.variants)
+    variants = [v if v == FIXED_WING else int(v) for v in map(str, args.variants)]
+    generate(args.out, variants)
     return 0
 
 

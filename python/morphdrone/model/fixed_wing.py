@@ -1,0 +1,262 @@
+"""The fixed-wing model variant: one rigid airframe with aileron, elevator and rudder.
+
+The tree is the base (the whole airframe with its payload, propulsion unit and servomotors) plus
+three light control-surface links hinged on it, each a revolute joint driven by a servomotor with
+the same limits, friction and power model as the morphing joints. The aerodynamics are those of
+the whole airframe, one body at the airframe's aerodynamic reference point, whose coefficients
+depend on the deflections (the joint positions) through the control terms of
+`morphdrone.aero.control_basis`. The optimiser's layout has three aerodynamic bodies and six
+collision points, so:
+
+* body 0: the airframe (base link), coefficients C(alpha, beta, Re, delta);
+* bodies 1 and 2: flow probes at the right and left wing tips (base link) with no force; their
+  (alpha, beta) are outputs (local flow at the tips, which sees the roll rate) with loose bounds;
+* collision points: nose and tail, right tip leading and trailing edge, left tip LE and TE.
+
+Joint order: aileron, elevator, rudder. The aileron joint drives both ailerons (mechanically
+linked, opposite deflections): its link carries the hinge inertia of both.
+
+`FixedWingModel` exposes the interface of `SymbolicModel`, so `knot.knot_function` and
+`functions.model_functions` build its functions unchanged.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..aero import basis, control_basis
+from .description import (
+    N_BASIS,
+    AeroBody,
+    AeroModelCoefficients,
+    Inertia,
+    Joint,
+    Propulsion,
+)
+from .parameters import (
+    N_AERO_BODIES,
+    N_COLLISION_POINTS,
+    POWER_SMOOTHING,
+    Environment,
+    _inertia_entries,
+    _placement_entries,
+)
+from .symbolic import Link, SymbolicModel, _inertia, _rotation
+
+SX = ca.SX
+KIND = "fixed_wing"
+CONTROL_JOINTS = ("aileron", "elevator", "rudder")
+N_CONTROL_JOINTS = len(CONTROL_JOINTS)
+
+
+@dataclass
+class ControlAeroModelCoefficients(AeroModelCoefficients):
+    """Coefficients of a body whose aerodynamics depend on the control deflections: the product
+    basis part (6, N_BASIS) plus the control terms (6, control_basis.N_CONTROL)."""
+
+    control_coefficients: np.ndarray | None = None
+
+
+@dataclass
+class FixedWingDescription:
+    """Numeric description of a fixed-wing drone (frames as in description.py: base FLU at the
+    nose; aerodynamic frames FRD)."""
+
+    name: str
+    base_inertia: Inertia  # airframe, payload, propulsion unit, servomotors
+    control_joints: list[Joint]  # aileron, elevator, rudder; joint frames in the base
+    aero_bodies: list[AeroBody]  # [airframe, right tip probe, left tip probe]
+    propulsion: Propulsion
+    collision_points: np.ndarray  # (6, 3) in the base frame
+    controller_weight: float = 10.0
+    speed_limit: float = 25.0
+    angular_rate_limit: float = 1.0
+    angular_acceleration_limit: float = 10.0
+
+    kind = KIND
+    joints_per_wing = None  # not a morphing variant
+    wings = ()  # no morphing wings
+
+    @property
+    def joints(self) -> list[Joint]:
+        return list(self.control_joints)
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.control_joints)
+
+    def total_mass(self) -> float:
+        return self.base_inertia.mass + sum(j.child_inertia.mass for j in self.control_joints)
+
+
+def _fields() -> list[tuple[str, int]]:
+    f: list[tuple[str, int]] = [
+        ("gravity", 1),
+        ("wind", 3),
+        ("air_density", 1),
+        ("air_viscosity", 1),
+        ("power_smoothing", 1),
+        ("base.inertia", 10),
+    ]
+    for j in range(N_CONTROL_JOINTS):
+        p = f"control{j}"
+        f += [(p + ".rotation", 9), (p + ".translation", 3), (p + ".axis", 3),
+              (p + ".inertia", 10), (p + ".friction", 1), (p + ".copper_loss", 1)]  # fmt: skip
+    for b in range(N_AERO_BODIES):
+        p = f"aero{b}"
+        f += [(p + ".rotation", 9), (p + ".translation", 3), (p + ".area", 1), (p + ".chord", 1),
+              (p + ".span", 1)]  # fmt: skip
+    f += [
+        ("aero0.coefficients", 6 * N_BASIS),
+        ("aero0.control_coefficients", 6 * control_basis.N_CONTROL),
+        ("propeller.rotation", 9),
+        ("propeller.translation", 3),
+        ("propeller.power", 3),
+        ("propeller.torque_ratio", 1),
+        ("collision_points", 3 * N_COLLISION_POINTS),
+    ]
+    return f
+
+
+class FixedWingLayout:
+    """Offsets of the named blocks of the fixed-wing parameter vector."""
+
+    kind = KIND
+
+    def __init__(self) -> None:
+        self.offsets: dict[str, tuple[int, int]] = {}
+        k = 0
+        for name, size in _fields():
+            self.offsets[name] = (k, size)
+            k += size
+        self.size = k
+
+    def get(self, vector, name: str):
+        k, n = self.offsets[name]
+        return vector[k : k + n]
+
+    def names(self) -> list[str]:
+        return list(self.offsets)
+
+
+def pack_fixed_wing(desc: FixedWingDescription, environment: Environment | None = None):
+    """The parameter vector of a fixed-wing drone in an environment."""
+    env = environment or Environment()
+    layout = FixedWingLayout()
+    values = np.zeros(layout.size)
+
+    def put(name: str, data) -> None:
+        k, n = layout.offsets[name]
+        data = np.asarray(data, dtype=float).ravel()
+        if data.size != n:
+            raise ValueError(f"parameter block {name} expects {n} values, got {data.size}")
+        if not np.all(np.isfinite(data)):
+            raise ValueError(f"parameter block {name} has non-finite values: {data}")
+        values[k : k + n] = data
+
+    put("gravity", env.gravity)
+    put("wind", env.wind)
+    put("air_density", env.air_density)
+    put("air_viscosity", env.air_viscosity)
+    put("power_smoothing", POWER_SMOOTHING)
+    put("base.inertia", _inertia_entries(desc.base_inertia))
+    if len(desc.control_joints) != N_CONTROL_JOINTS:
+        raise ValueError(f"a fixed-wing drone has {N_CONTROL_JOINTS} control joints "
+                         f"({', '.join(CONTROL_JOINTS)}), got {len(desc.control_joints)}")  # fmt: skip
+    for j, joint in enumerate(desc.control_joints):
+        p = f"control{j}"
+        rot, tr = _placement_entries(joint.placement)
+        put(p + ".rotation", rot)
+        put(p + ".translation", tr)
+        axis = np.asarray(joint.axis, dtype=float)
+        put(p + ".axis", axis / np.linalg.norm(axis))
+        put(p + ".inertia", _inertia_entries(joint.child_inertia))
+        servo = joint.servomotor
+        put(p + ".friction", servo.viscous_friction)
+        put(p + ".copper_loss", servo.resistance / servo.torque_constant**2)
+    if len(desc.aero_bodies) != N_AERO_BODIES:
+        raise ValueError(f"expected {N_AERO_BODIES} aerodynamic bodies (airframe, two probes)")
+    for b, body in enumerate(desc.aero_bodies):
+        p = f"aero{b}"
+        rot, tr = _placement_entries(body.frame)
+        put(p + ".rotation", rot)
+        put(p + ".translation", tr)
+        put(p + ".area", body.area)
+        put(p + ".chord", body.chord)
+        put(p + ".span", body.span)
+    model = desc.aero_bodies[0].model
+    put("aero0.coefficients", np.asarray(model.coefficients, dtype=float).reshape(6, N_BASIS))
+    control = getattr(model, "control_coefficients", None)
+    if control is None:
+        control = np.zeros((6, control_basis.N_CONTROL))
+    put("aero0.control_coefficients", np.asarray(control, dtype=float))
+    prop = desc.propulsion
+    rot, tr = _placement_entries(prop.frame)
+    put("propeller.rotation", rot)
+    put("propeller.translation", tr)
+    put("propeller.power", prop.power_coefficients)
+    put("propeller.torque_ratio", prop.torque_thrust_ratio)
+    pts = np.asarray(desc.collision_points, dtype=float).reshape(-1, 3)
+    if pts.shape[0] != N_COLLISION_POINTS:
+        raise ValueError(f"a fixed-wing drone needs {N_COLLISION_POINTS} collision points, "
+                         f"got {pts.shape[0]}")  # fmt: skip
+    put("collision_points", pts)
+    return values
+
+
+class FixedWingModel(SymbolicModel):
+    """The fixed-wing expressions over symbolic parameters, with SymbolicModel's interface."""
+
+    def __init__(self) -> None:  # noqa: D107 (SymbolicModel's set-up does not apply)
+        self.n = "fw"  # names the generated functions (renamed md_*_fw_* by generate.py)
+        self.nj = N_CONTROL_JOINTS
+        self.layout = FixedWingLayout()
+        self.params = SX.sym("params", self.layout.size)
+        P = lambda name: self.layout.get(self.params, name)  # noqa: E731
+        self.P = P
+        self.links: list[Link] = [
+            Link("base", -1, SX.eye(3), SX.zeros(3), None, _inertia(P("base.inertia")), None)
+        ]
+        for j, name in enumerate(CONTROL_JOINTS):
+            p = f"control{j}"
+            self.links.append(Link(name, 0, _rotation(P(p + ".rotation")), P(p + ".translation"),
+                                   P(p + ".axis"), _inertia(P(p + ".inertia")), j))  # fmt: skip
+        self.wing_tip_link = {"right": 0, "left": 0}
+        self.aero_links = [0, 0, 0]
+        self.collision_links = [0, 0, 0]
+
+    def friction(self, s_dot):
+        return ca.vertcat(
+            *[self.P(f"control{j}.friction") * s_dot[j] for j in range(N_CONTROL_JOINTS)]
+        )
+
+    def joint_power(self, s_dot, tau):
+        return [
+            self.smooth_positive(
+                tau[j] * s_dot[j] + self.P(f"control{j}.copper_loss") * tau[j] * tau[j]
+            )
+            for j in range(N_CONTROL_JOINTS)
+        ]
+
+    def aero_coefficients(self, b, va, s=None):
+        """Airframe (b = 0): basis plus control terms in the deflections s (aileron, elevator,
+        rudder); the tip probes (b = 1, 2) carry no force."""
+        if b != 0:
+            return SX.zeros(6)
+        if s is None:
+            raise ValueError("the fixed-wing airframe's coefficients need the deflections s")
+        cos_a, sin_a, cos_b, sin_b, speed2 = self._flow_angles(va)
+        reynolds = self.P("air_density") * ca.sqrt(speed2) * self.P("aero0.chord")
+        reynolds = reynolds / self.P("air_viscosity")
+        re_term = (reynolds - basis.REYNOLDS_OFFSET) ** basis.REYNOLDS_EXPONENT
+        A = ca.reshape(self.P("aero0.coefficients"), basis.N_BASIS, 6).T
+        D = ca.reshape(self.P("aero0.control_coefficients"), control_basis.N_CONTROL, 6).T
+        clean = basis.evaluate([A[r, :] for r in range(6)], cos_a, sin_a, cos_b, sin_b, re_term)
+        ctrl = control_basis.evaluate([D[r, :] for r in range(6)], sin_a, sin_b, s[0], s[1], s[2])
+        return ca.vertcat(*[clean[r] + ctrl[r] for r in range(6)])
+
+    def aero_basis_weighted(self, b, va, weights):  # pragma: no cover - not used by this variant
+        raise NotImplementedError("the fixed-wing variant does not lift its coefficients")
