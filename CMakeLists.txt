@@ -37,7 +37,8 @@ foreach(n ${MORPHDRONE_VARIANTS})
 endforeach()
 file(GLOB GENERATOR_DEPS CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/model/*.py
-     ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/aero/basis.py)
+     ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/aero/basis.py
+     ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/aero/control_basis.py)
 add_custom_command(
   OUTPUT ${GEN_SOURCES}
   COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/python

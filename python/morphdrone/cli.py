@@ -14,19 +14,19 @@ EXIT_FAILED, EXIT_BAD_INPUT = 1, 2
 
 
 def _load_design(text: str):
-    from .design import Design, example_names, load_example
+    from .design import Design, design_from_yaml, design_names, load_builtin
 
-    if text in example_names():
-        return load_example(text)
+    if text in design_names():
+        return load_builtin(text)
     path = Path(text)
     if path.suffix == ".urdf":
         toml = path.with_suffix(".toml")
         return Design.from_urdf(path, toml if toml.exists() else None)
     if not path.exists():
         raise ValueError(
-            f"design {text!r}: no such file, and not a shipped example ({', '.join(example_names())})"
+            f"design {text!r}: no such file, and not a shipped example ({', '.join(design_names())})"
         )
-    return Design.from_yaml(path)
+    return design_from_yaml(path)
 
 
 def _fly(args) -> int:
@@ -113,10 +113,10 @@ def _report(args) -> int:
 
 
 def _list(args) -> int:
-    from .design import example_names
+    from .design import design_names
     from .scenarios import builtin_names
 
-    print("designs:", " ".join(example_names()))
+    print("designs:", " ".join(design_names()))
     print("scenarios:", " ".join(builtin_names()))
     return 0
 

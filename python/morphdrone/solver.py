@@ -325,5 +325,6 @@ def solve(
     ws = warm_start._to_core() if warm_start is not None else None
     result = _core.solve(model.core, core_sc, lim, opts, ws)
     meta = {"design": desc.name, "scenario": scenario.name, "controller_weight": psi,
-            "joints_per_wing": desc.joints_per_wing}  # fmt: skip
+            "joints_per_wing": desc.joints_per_wing,
+            "kind": getattr(desc, "kind", "morphing")}  # fmt: skip
     return Trajectory._from_core(result, meta)

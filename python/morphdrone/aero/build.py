@@ -201,11 +201,17 @@ def fuselage_geometry() -> BodyGeometry:
     )
 
 
+def _vlm_surfaces(geo: BodyGeometry) -> list[Surface]:
+    """The surfaces the VLM sees; a surface with `inviscid = False` only adds its section drag
+    (a fixed-wing fuselage side, whose wake sheet would run through the tail)."""
+    return [s for s in geo.surfaces if getattr(s, "inviscid", True)]
+
+
 def _asb_airplane(geo: BodyGeometry):
     import aerosandbox as asb
 
     wings = []
-    for s in geo.surfaces:
+    for s in _vlm_surfaces(geo):
         x0, y0, z0 = s.root_le
         root = (x0, y0, z0 - s.span) if (s.vertical and s.mirrored) else (x0, y0, z0)
         tip = (x0, y0, z0 + s.span) if s.vertical else (x0, y0 + s.span, z0)
@@ -265,7 +271,7 @@ def _configure(vlm, geo: BodyGeometry):
     import aerosandbox as asb
 
     wings = []
-    for s, w in zip(geo.surfaces, vlm.airplane.wings, strict=True):
+    for s, w in zip(_vlm_surfaces(geo), vlm.airplane.wings, strict=True):
         w2 = w.subdivide_sections(ratio=s.spanwise_panels, spacing_function=asb.numpy.cosspace)
         wings.append(w2)
     vlm.airplane = asb.Airplane(wings=wings, s_ref=geo.s_ref, c_ref=geo.c_ref, b_ref=geo.b_ref)

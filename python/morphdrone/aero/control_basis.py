@@ -34,6 +34,13 @@ TERMS = (
     ("rudder", "odd"),
     ("rudder*sin(a)", "odd"),
     ("elevator*sin(b)", "odd"),
+    # effectiveness falling with sideslip, and the sine-like response to large deflections
+    ("elevator*sin(b)^2", "even"),
+    ("aileron*sin(b)^2", "odd"),
+    ("rudder*sin(b)^2", "odd"),
+    ("elevator^3", "even"),
+    ("aileron^3", "odd"),
+    ("rudder^3", "odd"),
 )
 N_CONTROL = len(TERMS)
 EVEN_TERMS = tuple(i for i, (_, p) in enumerate(TERMS) if p == "even")
@@ -59,6 +66,12 @@ def terms(sa, sb, aileron, elevator, rudder) -> list:
         rudder,
         rudder * sa,
         elevator * sb,
+        elevator * sb * sb,
+        aileron * sb * sb,
+        rudder * sb * sb,
+        elevator * elevator * elevator,
+        aileron * aileron * aileron,
+        rudder * rudder * rudder,
     ]
 
 

@@ -55,6 +55,7 @@ class ControlSurfacePanel(Surface):
 
     flap: tuple[float, float] | None = None
     helmbold_aspect_ratio: float | None = None
+    inviscid: bool = True  # False: section drag only, not in the VLM
 
     @property
     def aspect_ratio(self) -> float:
@@ -153,11 +154,14 @@ def airframe_body(geo: AirframeGeometry, xyz_ref, aileron=0.0, elevator=0.0, rud
             (geo.vtail_le_x, 0.0, geo.vtail_z), vertical=True, spanwise_panels=5,
             chordwise_panels=10, flap=(geo.rudder_hinge, -rudder),
         ),
-        # The fuselage side: a thick vertical surface centred on the axis (its section drag is
-        # the fuselage's skin and form drag).
+        # The fuselage side: a thick vertical surface centred on the axis whose section drag is
+        # the fuselage's skin and form drag. It is left out of the VLM: its wake sheet lies in
+        # the fin's plane, and the deflected rudder then sits a camber height from it (an
+        # artefact of tens in C_D); the fuselage's side force is thus not modelled.
         ControlSurfacePanel(
             "fuselage", geo.fuselage_airfoil, geo.fuselage_length, geo.fuselage_height / 2,
             (0.0, 0.0, 0.0), vertical=True, mirrored=True, spanwise_panels=2, chordwise_panels=10,
+            inviscid=False,
         ),
     ]  # fmt: skip
     return BodyGeometry(
@@ -356,5 +360,54 @@ def derivatives(model, reynolds: float, alpha0_deg: float = 0.0) -> dict[str, fl
     }
 
 
-def _basis_check() -> None:
-    assert basis.N_BASIS == 70
+def build_model(design, grid: Grid = GRID, deflections_deg=DEFLECTIONS_DEG, progress: bool = True,
+                database_out: str | Path | None = None) -> FixedWingAeroModel:  # fmt: skip
+    """Database and identification for a `FixedWingDesign` (reference point: its CG)."""
+    geo = design.airframe
+    df = build_database(geo, design._aero_reference_geo(), grid, deflections_deg, progress)
+    if database_out is not None:
+        df.to_csv(database_out, index=False, float_format="%.10g")
+    reference = {"area": geo.wing_area, "chord": geo.mean_chord, "span": geo.span,
+                 "point": list(design.cg)}  # fmt: skip
+    model = fit(df, name=f"{design.name} airframe", reference=reference)
+    model.clean.source = {
+        "tool": "morphdrone.aero.fixed_wing (AeroSandbox VLM + NeuralFoil)",
+        "design": design.name,
+        "grid": {"alpha_deg": list(grid.alpha_deg), "beta_deg": list(grid.beta_deg),
+                 "reynolds": list(grid.reynolds)},
+        "deflections_deg": [float(d) for d in deflections_deg],
+    }  # fmt: skip
+    return model
+
+
+def main(argv=None) -> int:
+    import argparse
+
+    parser = argparse.ArgumentParser(
+        description="Build and fit the aerodynamic model of a fixed-wing design "
+        "(`python -m morphdrone.aero.fixed_wing bix3 -o fixed_wing_bix3.yaml`)."
+    )
+    parser.add_argument("design", help="a fixed-wing design YAML or a shipped one (bix3)")
+    parser.add_argument("-o", "--output", required=True, help="model YAML to write")
+    parser.add_argument("--database", help="also write the database CSV here")
+    args = parser.parse_args(argv)
+    from morphdrone.design.fixed_wing import (
+        FixedWingDesign,
+        fixed_wing_example_names,
+        load_fixed_wing_example,
+    )
+
+    if args.design in fixed_wing_example_names():
+        design = load_fixed_wing_example(args.design)
+    else:
+        design = FixedWingDesign.from_yaml(args.design)
+    model = build_model(design, database_out=args.database)
+    model.to_yaml(args.output)
+    for k, m in model.fit_metrics.items():
+        print(f"{k}: R^2 {m.get('r2', float('nan')):.6f}", file=sys.stderr)
+    print(args.output)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -23,11 +23,14 @@ class Model:
         from .. import _core
 
         desc = design_or_description
-        if not isinstance(desc, ModelDescription):
+        if not isinstance(desc, ModelDescription) and not hasattr(desc, "control_joints"):
             desc = desc.to_description()
         self.description = desc
         self.parameters = pack(desc, environment)
-        self.core = _core.Model(desc.joints_per_wing, self.parameters)
+        if getattr(desc, "kind", "morphing") == "fixed_wing":
+            self.core = _core.Model.fixed_wing(self.parameters)
+        else:
+            self.core = _core.Model(desc.joints_per_wing, self.parameters)
         self._local = threading.local()  # one work buffer per thread
 
     @property

@@ -1,7 +1,8 @@
 """A drone's model as a plain text file for the C++ API (`morphdrone::load_model_file`), so that
 tools embedding the C++ core need no Python at run time.
 
-Format `morphdrone-model/1`: one entry a line, `name value...`: `joints_per_wing`,
+Format `morphdrone-model/1`: one entry a line, `name value...`: `joints_per_wing` (or
+`kind fixed_wing` for the fixed-wing variant),
 `controller_weight`, `parameters` (the runtime parameter vector of parameters.py) and the limits
 of the optimiser (`joint_position_lower`, ..., `time_step_max`).
 """
@@ -40,9 +41,13 @@ def limit_entries(desc: ModelDescription) -> dict[str, list[float]]:
 def export_model(design_or_description, path: str | Path,
                  environment: Environment | None = None) -> Path:  # fmt: skip
     desc = design_or_description
-    if not isinstance(desc, ModelDescription):
+    if not isinstance(desc, ModelDescription) and not hasattr(desc, "control_joints"):
         desc = desc.to_description()
-    lines = [FORMAT, f"name {desc.name}", f"joints_per_wing {desc.joints_per_wing}",
+    if getattr(desc, "kind", "morphing") == "fixed_wing":
+        head = ["kind fixed_wing"]
+    else:
+        head = [f"joints_per_wing {desc.joints_per_wing}"]
+    lines = [FORMAT, f"name {desc.name}", *head,
              f"controller_weight {desc.controller_weight!r}"]  # fmt: skip
     values = pack(desc, environment)
     lines.append("parameters " + " ".join(repr(float(v)) for v in values))
@@ -61,16 +66,16 @@ def main(argv=None) -> int:
     parser.add_argument("design", help="design YAML, published-family URDF or shipped example")
     parser.add_argument("-o", "--output", required=True, type=Path)
     args = parser.parse_args(argv)
-    from ..design import Design, example_names, load_example
+    from ..design import Design, design_from_yaml, design_names, load_builtin
 
     try:
-        if args.design in example_names():
-            design = load_example(args.design)
+        if args.design in design_names():
+            design = load_builtin(args.design)
         elif args.design.endswith(".urdf"):
             toml = Path(args.design).with_suffix(".toml")
             design = Design.from_urdf(args.design, toml if toml.exists() else None)
         else:
-            design = Design.from_yaml(args.design)
+            design = design_from_yaml(args.design)
     except (ValueError, FileNotFoundError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2

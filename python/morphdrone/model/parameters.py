@@ -113,6 +113,10 @@ def _placement_entries(p: Placement) -> tuple[list[float], list[float]]:
 
 def pack(description: ModelDescription, environment: Environment | None = None) -> np.ndarray:
     """The parameter vector of a described drone in an environment."""
+    if getattr(description, "kind", "morphing") == "fixed_wing":
+        from .fixed_wing import pack_fixed_wing
+
+        return pack_fixed_wing(description, environment)
     env = environment or Environment()
     layout = ParameterLayout(description.joints_per_wing)
     values = np.zeros(layout.size)

@@ -187,9 +187,9 @@ def _status_table(results: list[dict[str, Any]], names: dict[str, str]) -> str:
 def _design_from_yaml_text(text: str) -> Any:
     import yaml
 
-    from ..design import Design
+    from ..design import design_from_dict
 
-    return Design.from_dict(yaml.safe_load(text))
+    return design_from_dict(yaml.safe_load(text))
 
 
 def _pick_mission(results: list[dict[str, Any]], names: dict[str, str], mission: str | None,
@@ -262,7 +262,7 @@ def _validate_report(run: Path, mission: str | None, design: str | None) -> tupl
 
 
 def _fly_report(run: Path) -> tuple[str, str, str]:
-    from ..design import Design
+    from ..design import design_from_yaml
     from ..scenarios import load_scenario
     from ..solver import Trajectory
 
@@ -270,7 +270,7 @@ def _fly_report(run: Path) -> tuple[str, str, str]:
         if not (run / name).is_file():
             raise ValueError(f"report: {run} has no {name} (rerun `morphdrone fly` into it)")
     traj = Trajectory.load(run / "trajectory.npz")
-    design = Design.from_yaml(run / "design.yaml")
+    design = design_from_yaml(run / "design.yaml")
     scenario = load_scenario(str(run / "scenario.yaml"))
     label = f"{design.name} in {scenario.name}" + ("" if traj.success else " (FAILED)")
     body, fig_json = _mission_section(traj, scenario, design, label)
