@@ -328,13 +328,14 @@ def derivatives(model, reynolds: float, alpha0_deg: float = 0.0) -> dict[str, fl
     rad = np.degrees(1.0)
 
     def ev(a=alpha0_deg, b=0.0, da=0.0, de=0.0, dr=0.0):
-        return model.evaluate(a, b, reynolds, da, de, dr)
+        out = model.evaluate(a, b, reynolds, da, de, dr)
+        return {k: float(np.asarray(v).reshape(-1)[0]) for k, v in out.items()}
 
     def d(key, **kw):
-        name, = kw  # noqa: the single variable
+        (name,) = kw  # the one variable to differentiate in
         p = ev(**{name: kw[name] + h})
         m = ev(**{name: kw[name] - h})
-        return float((np.asarray(p[key]) - np.asarray(m[key])) / (2 * h) * rad)
+        return (p[key] - m[key]) / (2 * h) * rad
 
     # zero-lift angle by a secant step on C_L(alpha)
     cl0 = float(ev(a=0.0)["CL"])

@@ -73,6 +73,7 @@ def wing_outlines(model: Any, traj: Any, knots: Sequence[int]) -> list[dict[str,
     rigid wing), which is where the wing meets the fuselage.
     """
     desc = model.description
+    fixed_wing = getattr(desc, "kind", "morphing") == "fixed_wing"
     out = []
     for k in knots:
         q = np.concatenate([traj.position[:, k], traj.quaternion[:, k], traj.joint_positions[:, k]])
@@ -82,9 +83,12 @@ def wing_outlines(model: Any, traj: Any, knots: Sequence[int]) -> list[dict[str,
         drone = {"fuselage": cps[:, :2].T.copy()}
         for side, body, cols in (("right", 1, (2, 3)), ("left", 2, (4, 5))):
             # World rotation of the wing link = aero frame rotation * (frame in link)^T.
-            r_link = rots[body] @ np.asarray(desc.aero_bodies[body].frame.rotation).T
-            wing = desc.wings[body - 1]
-            local = np.asarray(wing.collision_points)  # in the link frame
+            if fixed_wing:  # the wings are part of the base; their tips are in base coordinates
+                r_link = rots[0] @ np.asarray(desc.aero_bodies[0].frame.rotation).T
+                local = np.asarray(desc.collision_points)[list(cols)]
+            else:
+                r_link = rots[body] @ np.asarray(desc.aero_bodies[body].frame.rotation).T
+                local = np.asarray(desc.wings[body - 1].collision_points)  # in the link frame
             tips = cps[:, cols].T
             # (A rigid wing's link is the base: its root then lands on the fuselage axis.)
             roots = [tips[i] - r_link[:, 1] * local[i, 1] for i in range(2)]
@@ -176,9 +180,19 @@ def plot_speed(traj: Any, scenario: Any, ax: Axes | None = None, label: str | No
     return ax
 
 
+def _is_fixed_wing(desc: Any) -> bool:
+    return getattr(desc, "kind", "morphing") == "fixed_wing"
+
+
+def _panel_joints(desc: Any) -> int:
+    """Panels of the joint plots: the right wing's joints (the left mirror joint shares each
+    panel), or every control surface of a fixed wing."""
+    return desc.n_joints if _is_fixed_wing(desc) else desc.joints_per_wing
+
+
 def _joint_grid(desc: Any, title: str) -> tuple[Figure, list[Axes]]:
     # One panel per joint of the right wing; the left wing's mirror joint shares it.
-    n = max(desc.joints_per_wing, 1)
+    n = max(_panel_joints(desc), 1)
     fig, axes = plt.subplots(n, 1, figsize=(8, 2.4 * n + 0.6), sharex=True, squeeze=False)
     fig.suptitle(title, fontsize=10)
     return fig, list(axes[:, 0])
@@ -188,14 +202,16 @@ def _per_joint(traj: Any, scenario: Any, desc: Any, values: np.ndarray, limits: 
                ylabel: str, title: str) -> Figure:  # fmt: skip
     fig, axes = _joint_grid(desc, title)
     t = np.asarray(traj.time)
-    m = desc.joints_per_wing
+    m = _panel_joints(desc)
     if m == 0:
         axes[0].text(0.5, 0.5, "no joints (rigid wings)", ha="center", va="center",
                      transform=axes[0].transAxes)  # fmt: skip
         axes[0].set_axis_off()
         return fig
     for i, ax in enumerate(axes):
-        for side, j in (("right", i), ("left", m + i)):
+        pairs = ((desc.joints[i].kind, i),) if _is_fixed_wing(desc) else (("right", i),
+                                                                         ("left", m + i))
+        for side, j in pairs:
             name = desc.joints[j].name
             ax.plot(t, values[j], lw=1.4, label=f"{side} ({name})")
         lo, hi = limits[i]
@@ -210,7 +226,7 @@ def _per_joint(traj: Any, scenario: Any, desc: Any, values: np.ndarray, limits: 
 
 def plot_joint_angles(traj: Any, scenario: Any, design: Any) -> Figure:
     desc = _description(design)
-    lim = [tuple(np.degrees(j.position_limits)) for j in desc.joints[: desc.joints_per_wing]]
+    lim = [tuple(np.degrees(j.position_limits)) for j in desc.joints[: _panel_joints(desc)]]
     vals = np.degrees(np.asarray(traj.joint_positions))
     return _per_joint(traj, scenario, desc, vals, lim, "angle [deg]", "joint angles")
 
@@ -218,7 +234,7 @@ def plot_joint_angles(traj: Any, scenario: Any, design: Any) -> Figure:
 def plot_joint_torques(traj: Any, scenario: Any, design: Any) -> Figure:
     desc = _description(design)
     lim = [(-j.servomotor.torque_limit, j.servomotor.torque_limit)
-           for j in desc.joints[: desc.joints_per_wing]]  # fmt: skip
+           for j in desc.joints[: _panel_joints(desc)]]  # fmt: skip
     vals = np.asarray(traj.joint_torques)
     return _per_joint(traj, scenario, desc, vals, lim, "torque [N m]", "joint torques")
 
@@ -245,6 +261,8 @@ def plot_aero_angles(traj: Any, scenario: Any, design: Any) -> Figure:
     ang = np.degrees(np.asarray(traj.aero_angles))  # rows: alpha, beta per body
     for b, (name, color) in enumerate(zip(BODY_NAMES, BODY_COLORS, strict=True)):
         body = desc.aero_bodies[b]
+        if _is_fixed_wing(desc):
+            name = body.name.replace("_", " ")
         for row, (ax, lim, sym) in enumerate(
             zip(axes, (body.alpha_limits, body.beta_limits), ("alpha", "beta"), strict=True)
         ):

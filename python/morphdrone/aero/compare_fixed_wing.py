@@ -1,0 +1,120 @@
+"""Our fixed-wing (bix3) aerodynamic model against the published one.
+
+The published model is sampled in ../shared/reference/aero/fixed_wing_bix3.csv (columns
+alpha_deg, beta_deg, airspeed, aileron_deg, rudder_deg, elevator_deg, CD, CL, CY, Cl, Cm, Cn), in
+the published code's convention. As for the paper's tables (docs/aerodynamics.md), their beta is
+minus ours and their C_l, C_n change sign in FRD; their elevator and rudder have our signs
+(elevator trailing edge down, rudder trailing edge left: C_m falls, C_n falls in our axes) and
+their aileron is minus ours (their positive aileron rolls right). So
+
+    C_ours(alpha, beta, da, de, dr) = s C_paper(alpha, -beta, -da, de, dr), s = -1 for C_l, C_n.
+
+Their model is linear in every input and independent of the airspeed, so linear interpolation
+on their grid is exact. Run: ``PYTHONPATH=python python -m morphdrone.aero.compare_fixed_wing``.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from morphdrone.aero.conventions import COEFFICIENTS
+
+DEFAULT_REFERENCE = Path(__file__).resolve().parents[3] / ".." / "shared" / "reference" / "aero"
+REFERENCE_FILE = "fixed_wing_bix3.csv"
+SIGN = {"CD": 1.0, "CL": 1.0, "CY": 1.0, "Cl": -1.0, "Cm": 1.0, "Cn": -1.0}
+REYNOLDS_10_MS = 1.225 * 10.0 * 0.18129032258064517 / 1.8375e-5  # ours at 10 m/s
+
+
+class PublishedModel:
+    """The published bix3 table in our convention, `evaluate` like FixedWingAeroModel."""
+
+    def __init__(self, path: str | Path):
+        from scipy.interpolate import RegularGridInterpolator
+
+        df = pd.read_csv(path)
+        df = df[df["airspeed"] == 10.0]  # the table does not depend on it
+        axes = ["alpha_deg", "beta_deg", "aileron_deg", "elevator_deg", "rudder_deg"]
+        grids = [np.sort(df[a].unique()) for a in axes]
+        df = df.sort_values(axes)
+        shape = tuple(len(g) for g in grids)
+        if len(df) != int(np.prod(shape)):
+            raise ValueError(f"{path}: not a full grid over {axes}")
+        self._interp = {
+            k: RegularGridInterpolator(grids, df[k].to_numpy().reshape(shape)) for k in COEFFICIENTS
+        }
+
+    def evaluate(self, alpha_deg, beta_deg, reynolds=None, aileron_deg=0.0, elevator_deg=0.0,
+                 rudder_deg=0.0) -> dict[str, np.ndarray]:  # fmt: skip
+        a, b, da, de, dr = np.broadcast_arrays(
+            *[np.asarray(x, float) for x in (alpha_deg, beta_deg, aileron_deg, elevator_deg,
+                                             rudder_deg)]  # fmt: skip
+        )
+        pts = np.stack([a, -b, -da, de, dr], axis=-1)
+        return {k: SIGN[k] * self._interp[k](pts) for k in COEFFICIENTS}
+
+
+FIGURES = (
+    ("CL_alpha", "lift slope [1/rad]"),
+    ("alpha_zero_lift_deg", "zero-lift angle [deg]"),
+    ("CD_zero_lift", "C_D at zero lift"),
+    ("Cm_alpha", "C_m slope [1/rad]"),
+    ("CY_beta", "C_Y_beta [1/rad]"),
+    ("Cn_beta", "C_n_beta [1/rad]"),
+    ("Cl_beta", "C_l_beta [1/rad]"),
+    ("CL_elevator", "C_L_de [1/rad]"),
+    ("Cm_elevator", "C_m_de [1/rad]"),
+    ("Cl_aileron", "C_l_da [1/rad]"),
+    ("Cn_aileron", "C_n_da [1/rad]"),
+    ("CY_rudder", "C_Y_dr [1/rad]"),
+    ("Cn_rudder", "C_n_dr [1/rad]"),
+)
+
+
+def comparison(reference_dir: str | Path = DEFAULT_REFERENCE, ours=None) -> pd.DataFrame:
+    """One row per figure: published, ours, ratio (ours / published)."""
+    from morphdrone.aero.fixed_wing import derivatives
+    from morphdrone.design.fixed_wing import load_fixed_wing_example
+
+    theirs = PublishedModel(Path(reference_dir) / REFERENCE_FILE)
+    if ours is None:
+        ours = load_fixed_wing_example("bix3").load_aero_model()
+    d_theirs = derivatives(theirs, REYNOLDS_10_MS)
+    d_ours = derivatives(ours, REYNOLDS_10_MS)
+    rows = []
+    for key, label in FIGURES:
+        p, o = d_theirs[key], d_ours[key]
+        rows.append({"figure": label, "key": key, "published": p, "ours": o,
+                     "ratio": o / p if abs(p) > 1e-12 else float("nan")})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def markdown(table: pd.DataFrame) -> str:
+    lines = ["| figure | published | ours | ours / published |", "|---|---|---|---|"]
+    for r in table.itertuples():
+        ratio = "-" if not np.isfinite(r.ratio) else f"{r.ratio:.2f}"
+        lines.append(f"| {r.figure} | {r.published:+.4f} | {r.ours:+.4f} | {ratio} |")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--reference", default=str(DEFAULT_REFERENCE),
+                        help="folder holding fixed_wing_bix3.csv")  # fmt: skip
+    args = parser.parse_args(argv)
+    path = Path(args.reference) / REFERENCE_FILE
+    if not path.is_file():
+        print(f"no published table at {path}", file=sys.stderr)
+        return 2
+    print("At 10 m/s (Re %.3g), beta 0, deflections 0; slopes at alpha 0." % REYNOLDS_10_MS)
+    print(markdown(comparison(args.reference)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
