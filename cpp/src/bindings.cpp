@@ -29,10 +29,11 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("n_joints", &Model::n_joints)
       .def_property_readonly("nq", &Model::nq)
       .def_property_readonly("nv", &Model::nv)
-      .def_static("parameter_count", py::overload_cast<int>(&Model::parameter_count))
+      // the kind overload first: pybind11 would otherwise convert the enum to the int one
       .def_static("parameter_count",
                   py::overload_cast<ModelKind, int>(&Model::parameter_count), py::arg("kind"),
-                  py::arg("joints_per_wing") = 0);
+                  py::arg("joints_per_wing") = 0)
+      .def_static("parameter_count", py::overload_cast<int>(&Model::parameter_count));
   py::class_<Data>(m, "Data").def(py::init<const Model&>());
 
   py::class_<Kinematics>(m, "Kinematics")

@@ -1,5 +1,5 @@
 find_package(GTest REQUIRED)
-add_executable(morphdrone_tests test_generated.cpp test_problem.cpp)
+add_executable(morphdrone_tests test_generated.cpp test_problem.cpp test_fixed_wing.cpp)
 target_link_libraries(morphdrone_tests PRIVATE morphdrone_core GTest::gtest GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(morphdrone_tests)

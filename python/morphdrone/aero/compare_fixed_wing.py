@@ -111,7 +111,7 @@ def main(argv=None) -> int:
     if not path.is_file():
         print(f"no published table at {path}", file=sys.stderr)
         return 2
-    print("At 10 m/s (Re %.3g), beta 0, deflections 0; slopes at alpha 0." % REYNOLDS_10_MS)
+    print(f"At 10 m/s (Re {REYNOLDS_10_MS:.3g}), beta 0, deflections 0; slopes at alpha 0.")
     print(markdown(comparison(args.reference)))
     return 0
 

@@ -2,7 +2,8 @@
 
 A fixed-wing body's coefficients are
 
-    C(alpha, beta, Re, delta) = sum_t A_t phi_t(alpha, beta, Re) + sum_k D_k psi_k(alpha, beta, delta)
+    C(alpha, beta, Re, delta) = sum_t A_t phi_t(alpha, beta, Re)
+                              + sum_k D_k psi_k(alpha, beta, delta)
 
 with phi the 70-term basis of `morphdrone.aero.basis` (the clean airframe, delta = 0) and psi the
 terms below, all zero at delta = 0 so that the two parts are identified separately. Deflections

@@ -33,7 +33,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from morphdrone.aero import basis, control_basis
+from morphdrone.aero import control_basis
 from morphdrone.aero.build import BodyGeometry, Grid, Surface, coefficients, vlm_quadratic_forms
 from morphdrone.aero.conventions import COEFFICIENTS
 from morphdrone.aero.fit import fit_database, metrics

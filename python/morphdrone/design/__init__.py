@@ -57,8 +57,9 @@ def design_from_dict(data, source_dir=None):
 
 def design_from_yaml(path):
     """A design file of either kind."""
-    import yaml
     from pathlib import Path
+
+    import yaml
 
     path = Path(path)
     try:

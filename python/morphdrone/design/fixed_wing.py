@@ -25,6 +25,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import yaml
 
+from morphdrone.aero.basis import N_BASIS
+from morphdrone.aero.control_basis import N_CONTROL
 from morphdrone.design.catalogs import propulsion_catalog, servomotor_catalog
 from morphdrone.design.errors import DesignError
 from morphdrone.design.mass import MassProperties, combine
@@ -117,7 +119,8 @@ def _airframe(d: Any) -> AirframeGeometry:
         elif k in _HINGES:
             kw[k] = _number(d[k], name, 0.3, 0.95)
         elif k in _AIRFRAME_SIGNED:
-            kw[k] = _number(d[k], name, -10.0, 10.0) if "deg" in k else _number(d[k], name, -0.5, 0.5)
+            lim = 10.0 if "deg" in k else 0.5  # degrees of incidence, metres of height
+            kw[k] = _number(d[k], name, -lim, lim)
         else:
             kw[k] = _number(d[k], name, 1e-3, 10.0)
     geo = AirframeGeometry(**kw)
@@ -408,14 +411,14 @@ class FixedWingDesign:
         ]  # fmt: skip
         g = self.airframe
         if aero == "zeros":
-            coeffs = ControlAeroModelCoefficients(np.zeros((6, 70)), "zeros",
-                                                  np.zeros((6, 12)))  # fmt: skip
+            coeffs = ControlAeroModelCoefficients(np.zeros((6, N_BASIS)), "zeros",
+                                                  np.zeros((6, N_CONTROL)))  # fmt: skip
         else:
             fm = self.load_aero_model()
             self._check_reference(fm)
             coeffs = ControlAeroModelCoefficients(fm.clean.coefficient_matrix(), fm.clean.body,
                                                   fm.control_matrix())  # fmt: skip
-        zero = ControlAeroModelCoefficients(np.zeros((6, 70)), "probe (no force)")
+        zero = ControlAeroModelCoefficients(np.zeros((6, N_BASIS)), "probe (no force)")
         tip_x = -(g.wing_quarter_chord_x)
         bodies = [
             AeroBody("airframe", "base", Placement(FRD, np.asarray(self.cg, float)), g.wing_area,

@@ -164,8 +164,10 @@ def pack_fixed_wing(desc: FixedWingDescription, environment: Environment | None 
     put("power_smoothing", POWER_SMOOTHING)
     put("base.inertia", _inertia_entries(desc.base_inertia))
     if len(desc.control_joints) != N_CONTROL_JOINTS:
-        raise ValueError(f"a fixed-wing drone has {N_CONTROL_JOINTS} control joints "
-                         f"({', '.join(CONTROL_JOINTS)}), got {len(desc.control_joints)}")  # fmt: skip
+        raise ValueError(
+            f"a fixed-wing drone has {N_CONTROL_JOINTS} control joints "
+            f"({', '.join(CONTROL_JOINTS)}), got {len(desc.control_joints)}"
+        )
     for j, joint in enumerate(desc.control_joints):
         p = f"control{j}"
         rot, tr = _placement_entries(joint.placement)
