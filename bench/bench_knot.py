@@ -1,5 +1,6 @@
 """Benchmark: one evaluation of the optimiser's per-knot function, its sparse Jacobian and its
-Lagrangian Hessian, for each joint count (medians of 21 runs of 100 calls, timed in C++).
+Lagrangian Hessian, for each joint count and the fixed wing (bix3; medians of 21 runs of 100
+calls, timed in C++).
 
     python bench/bench_knot.py
 """
@@ -42,6 +43,15 @@ def main() -> None:
         total = (t["value"] + t["jacobian"] + t["hessian"]) * 91 * 1e3
         print(f"{n:11d} | {t['value'] * 1e6:10.2f} | {t['jacobian'] * 1e6:13.2f} | "
               f"{t['hessian'] * 1e6:12.2f} | {total:.2f}")  # fmt: skip
+    from morphdrone.design import load_builtin
+
+    model = Model(load_builtin("bix3"))  # three control joints
+    x, xp = point(3, rng)
+    lam = rng.normal(size=sum(s for _, s in output_sizes(3)))
+    t = _core.benchmark_knot("fw", x, xp, 0.05, model.parameters, lam)
+    total = (t["value"] + t["jacobian"] + t["hessian"]) * 91 * 1e3
+    print(f"{'fixed wing':>11} | {t['value'] * 1e6:10.2f} | {t['jacobian'] * 1e6:13.2f} | "
+          f"{t['hessian'] * 1e6:12.2f} | {total:.2f}")  # fmt: skip
 
 
 if __name__ == "__main__":
