@@ -22,7 +22,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-
 from morphdrone.aero.compare_fixed_wing import DEFAULT_REFERENCE, REFERENCE_FILE, SIGN
 from morphdrone.aero.conventions import COEFFICIENTS
 from morphdrone.design.fixed_wing import FixedWingDesign, load_fixed_wing_example

@@ -84,6 +84,10 @@ def test_aero_model_must_match_the_airframe(bix3):
     other = FixedWingDesign.from_dict(d)
     with pytest.raises(DesignError, match="aero_model reference"):
         other.to_description()
+    d = _dict(bix3)
+    d["deflection_limit_deg"] = 30  # the model was identified up to 20 deg
+    with pytest.raises(DesignError, match="deflection_limit_deg"):
+        FixedWingDesign.from_dict(d).to_description()
 
 
 # ---------------------------------------------------------------- control basis

@@ -454,6 +454,10 @@ class FixedWingDesign:
         if not np.allclose(point, self.cg, atol=1e-6):
             raise DesignError(f"aero_model reference point {point.tolist()} is not mass.cg "
                               f"{list(self.cg)}; rebuild the model for this airframe")
+        top = max(abs(x) for x in fm.deflection_limits_deg)
+        if self.deflection_limit_deg > top + 1e-9:
+            raise DesignError(f"deflection_limit_deg = {self.deflection_limit_deg:g} is beyond the "
+                              f"aerodynamic model's deflections (+-{top:g} deg)")
 
     def airframe_body(self, aileron=0.0, elevator=0.0, rudder=0.0):
         """The AeroSandbox geometry of the airframe at deflections in degrees."""
