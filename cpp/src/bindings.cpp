@@ -129,6 +129,7 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("linear_solver", &SolveOptions::linear_solver)
       .def_readwrite("print_level", &SolveOptions::print_level)
       .def_readwrite("retry", &SolveOptions::retry)
+      .def_readwrite("max_restoration_iterations", &SolveOptions::max_restoration_iterations)
       .def_readwrite("ipopt", &SolveOptions::ipopt);
 
   py::class_<Trajectory> traj(m, "Trajectory");

@@ -130,6 +130,16 @@ class Nlp : public Ipopt::TNLP {
     std::copy(gs.begin(), gs.begin() + m, g_scaling);
     return true;
   }
+  bool intermediate_callback(Ipopt::AlgorithmMode mode, Index, Number, Number, Number, Number,
+                             Number, Number, Number, Number, Index,
+                             const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    restoration_run_ = mode == Ipopt::RestorationPhaseMode ? restoration_run_ + 1 : 0;
+    if (max_restoration_ > 0 && restoration_run_ > max_restoration_) {
+      restoration_stalled_ = true;
+      return false;  // Ipopt ends with User_Requested_Stop
+    }
+    return true;
+  }
   void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L,
                          const Number* z_U, Index m, const Number*, const Number* lambda,
                          Number obj, const Ipopt::IpoptData*,
@@ -145,6 +155,8 @@ class Nlp : public Ipopt::TNLP {
   std::vector<double> z_lower_, z_upper_, lambda_;
 
   std::vector<double> solution_;
+  int max_restoration_ = 0, restoration_run_ = 0;
+  bool restoration_stalled_ = false;
   double objective_ = 0.0;
   double eval_seconds_ = 0.0;  // wall time in our callbacks (generated functions and assembly)
 
@@ -726,6 +738,7 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
       start_from_guess = true;
     }
     Ipopt::SmartPtr<Nlp> nlp = new Nlp(t, start);
+    nlp->max_restoration_ = options.max_restoration_iterations;
     const bool warm = attempt == 0 && warm_start &&
                       warm_start->constraint_multipliers.size() == t.n_constraints() &&
                       warm_start->bound_multipliers_lower.size() == t.n_variables() &&
@@ -767,6 +780,10 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
       case Ipopt::Invalid_Number_Detected: result.status_text = "Invalid_Number_Detected"; break;
       default: result.status_text = "Ipopt status " + std::to_string(static_cast<int>(status));
     }
+    if (nlp->restoration_stalled_)
+      result.status_text = "Restoration_Stalled (more than " +
+                           std::to_string(options.max_restoration_iterations) +
+                           " iterations in a row restoring feasibility)";
     if (result.success) break;
   }
   if (best.empty()) best = start;

@@ -34,6 +34,8 @@ class SolveOptions:
     linear_solver: str = "mumps"
     print_level: int = 0
     retry: bool = True
+    # stop an attempt after this many iterations in a row in Ipopt's restoration phase (0: none)
+    max_restoration_iterations: int = 0
     speed_limit: float | None = None  # None: the description's (25 m/s)
     angular_rate_limit: float | None = None  # 1 rad/s
     angular_acceleration_limit: float | None = None  # 10 rad/s^2
@@ -54,6 +56,11 @@ class SolveOptions:
         if not (isinstance(self.max_iterations, int) and self.max_iterations > 0):
             raise ValueError(
                 f"SolveOptions.max_iterations must be an int > 0, got {self.max_iterations!r}"
+            )
+        m = self.max_restoration_iterations
+        if isinstance(m, bool) or not isinstance(m, int) or m < 0:
+            raise ValueError(
+                f"SolveOptions.max_restoration_iterations must be an int >= 0, got {m!r}"
             )
         if self.time_step_min >= self.time_step_max:
             raise ValueError("SolveOptions.time_step_min must be below time_step_max")
@@ -319,6 +326,7 @@ def solve(
     opts.linear_solver = options.linear_solver
     opts.print_level = options.print_level
     opts.retry = options.retry
+    opts.max_restoration_iterations = options.max_restoration_iterations
     opts.ipopt = {str(k): str(v) for k, v in options.ipopt.items()}
     core_sc = core_scenario(scenario)
     lim = limits_of(desc, options)

@@ -149,7 +149,10 @@ def test_presets():
     assert paper.design_space.wing["aspect_ratio"] == (2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0)
     quick = load_preset("quick")
     assert quick.population % 4 == 0 and quick.population <= 24 and quick.generations <= 6
-    assert quick.scenarios == paper.scenarios and quick.design_space == paper.design_space
+    assert set(quick.scenarios) == set(paper.scenarios) and quick.design_space == paper.design_space
+    # screening on the nominal slalom, and a first generation that holds designs that fly
+    assert quick.screening and quick.scenarios[0] == "slalom:v=10,pitch=0"
+    assert quick.initial_designs == ("twist", "sweep_twist", "dihedral_sweep_twist")
 
 
 @pytest.mark.parametrize(
@@ -169,6 +172,9 @@ def test_presets():
          ["design_space.joint_kinds[1]", "flap", "dihedral"]),
         ({"design_space": {"wingspan": 1}}, ["design_space.wingspan", "allowed"]),
         ({"population": 10}, ["population = 10", "multiple of 4", "selTournamentDCD", "8 or 12"]),
+        ({"initial_designs": ["nosuchdrone"]}, ["initial_designs[0]", "nosuchdrone", "twist"]),
+        ({"initial_designs": ["twist"], "design_space": {"chord": [0.1]}},
+         ["initial_designs[0]", "wing.chord", "not in the design space"]),
         ({"population": 2}, ["population", ">= 4"]),
         ({"mutation_probability": "1/0"}, ["mutation_probability"]),
         ({"crossover_probability": 1.5}, ["crossover_probability", "[0, 1]"]),
@@ -203,7 +209,8 @@ def test_bad_run_file_cli_exit_code(tmp_path):
 
 
 def test_run_file_preset_override_and_round_trip(tmp_path):
-    data = {"preset": "quick", "population": 8, "generations": 1,
+    # the preset's initial designs do not fit the narrowed space: the run file drops them
+    data = {"preset": "quick", "population": 8, "generations": 1, "initial_designs": [],
             "design_space": {"chord": [0.2, 0.25]}}  # fmt: skip
     cfg = RunConfig.from_yaml(write_config(tmp_path / "r.yaml", data))
     assert (cfg.population, cfg.generations) == (8, 1)

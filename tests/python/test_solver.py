@@ -141,6 +141,24 @@ def test_solver_failure_is_a_result_not_a_crash():
     assert tr.position.shape == (3, 21)
 
 
+def test_restoration_limit_ends_an_impossible_mission_early():
+    design = load_example(DESIGN)
+    # 200 m in 20 knots of at most 0.1 s at most 25 m/s: out of reach, Ipopt restores in vain
+    far = Scenario(
+        name="too far",
+        knots=20,
+        initial=InitialState(velocity=np.array([10.0, 0, 0])),
+        checkpoints=(Checkpoint(knot=20, position=Target(np.array([200.0, 0, 0]), tolerance=1.0)),),
+    )
+    tr = solve(design, far, SolveOptions(max_iterations=300, retry=False,
+                                         max_restoration_iterations=10))  # fmt: skip
+    assert not tr.success
+    assert tr.status_text.startswith("Restoration_Stalled"), tr.status_text
+    assert tr.iterations < 300
+    with pytest.raises(ValueError, match="max_restoration_iterations"):
+        solve(design, far, SolveOptions(max_restoration_iterations=-1))
+
+
 def test_published_opt1_flies_the_slalom_around_its_obstacles(reference_dir):
     """The paper's slalom (d = 20, r = 4, 10 m/s) for the published opt1, rebuilt from its URDF:
     solved to tolerance, every collision point outside both cylinders and above the ground, and

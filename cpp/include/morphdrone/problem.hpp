@@ -82,6 +82,9 @@ struct SolveOptions {
   std::string linear_solver = "mumps";
   int print_level = 0;
   bool retry = true;  // a second attempt with another barrier strategy after a failure
+  // Stop an attempt after this many consecutive iterations in Ipopt's restoration phase (0: no
+  // limit). A design that cannot fly a mission typically spends its whole budget there.
+  int max_restoration_iterations = 0;
   // Any other Ipopt option, by name; values are parsed as integer, then number, else string.
   std::map<std::string, std::string> ipopt;
 };

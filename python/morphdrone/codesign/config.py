@@ -10,6 +10,8 @@
     warm_start: true            # start a child's solve from a parent's trajectory
     screening: false            # true: fly the first scenario first; a design that fails it is
                                 # not flown through the others, which count as failed
+    initial_designs: [twist]    # built-in names or design YAML files in generation 0 (the rest
+                                # random); each must lie in the design space
     failure_value: 1.0e6        # energy and time of a failed scenario
     evaluator: solver           # or surrogate (closed form, for tests and benchmarks)
     design_space: {...}         # see morphdrone.codesign.space.DesignSpace.from_dict
@@ -46,6 +48,7 @@ _KEYS = {
     "solver",
     "warm_start",
     "screening",
+    "initial_designs",
     "failure_value",
     "evaluator",
     "evaluator_delay",
@@ -54,6 +57,23 @@ _KEYS = {
     "name",
     "preset",
 }
+
+
+def load_initial_design(text: str, where: str = "initial_designs") -> Any:
+    """A morphing design by built-in name or YAML file, for the initial population."""
+    from morphdrone.design import Design, DesignError, example_names, load_example
+
+    try:
+        if text.endswith((".yaml", ".yml")):
+            return Design.from_yaml(text)
+        if text in example_names():
+            return load_example(text)
+    except (DesignError, OSError, ValueError) as exc:
+        raise CodesignError(f"{where} = {text!r}: {exc}") from exc
+    raise CodesignError(
+        f"{where} = {text!r} is neither a design YAML file nor a shipped morphing example "
+        f"({', '.join(example_names())})"
+    )
 
 
 @dataclass(frozen=True)
@@ -69,6 +89,7 @@ class RunConfig:
     solver: dict[str, Any] = field(default_factory=dict)
     warm_start: bool = True
     screening: bool = False
+    initial_designs: tuple[str, ...] = ()
     failure_value: float = 1.0e6
     evaluator: str = "solver"
     evaluator_delay: float = 0.0  # surrogate only: seconds of sleep per evaluation
@@ -110,6 +131,7 @@ class RunConfig:
             "solver": dict(self.solver),
             "warm_start": self.warm_start,
             "screening": self.screening,
+            "initial_designs": list(self.initial_designs),
             "failure_value": self.failure_value,
             "evaluator": self.evaluator,
             "evaluator_delay": self.evaluator_delay,
@@ -206,6 +228,28 @@ class RunConfig:
         screening = merged.get("screening", False)
         if not isinstance(screening, bool):
             raise CodesignError(f"screening must be true or false, got {screening!r}")
+        initial = merged.get("initial_designs") or []
+        if not isinstance(initial, list):
+            raise CodesignError(f"initial_designs must be a list of designs, got {initial!r}")
+        if len(initial) > population:
+            raise CodesignError(
+                f"initial_designs lists {len(initial)} designs, more than the population "
+                f"({population})"
+            )
+        initial_names = []
+        for i, text in enumerate(initial):
+            if not isinstance(text, str) or not text:
+                raise CodesignError(
+                    f"initial_designs[{i}] must be a name or a YAML file, got {text!r}"
+                )
+            p = Path(text).expanduser()
+            if text.endswith((".yaml", ".yml")) and not p.is_absolute() and source_dir is not None:
+                text = str((Path(source_dir) / p).resolve())
+            try:  # in the design space?
+                space.encode(load_initial_design(text, f"initial_designs[{i}]"))
+            except CodesignError as exc:
+                raise CodesignError(f"initial_designs[{i}] = {initial[i]!r}: {exc}") from exc
+            initial_names.append(text)
         failure = _positive(merged.get("failure_value", 1.0e6), "failure_value")
         evaluator = merged.get("evaluator", "solver")
         if evaluator not in EVALUATORS:
@@ -236,6 +280,7 @@ class RunConfig:
             solver=dict(solver),
             warm_start=warm,
             screening=screening,
+            initial_designs=tuple(initial_names),
             failure_value=failure,
             evaluator=evaluator,
             evaluator_delay=float(delay),

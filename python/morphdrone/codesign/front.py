@@ -159,6 +159,7 @@ def export(result: Any, store: Any, pick: str | None = None) -> dict[str, Any]:
         "evaluated_designs": len({p[2] for rec in result.history for p in rec.evaluated}),
         "solves": sum(rec.solved for rec in result.history),
         "failed_solves": sum(rec.failed for rec in result.history),
+        "skipped_by_screening": sum(getattr(rec, "skipped", 0) for rec in result.history),
         "looked_up": sum(rec.looked_up for rec in result.history),
         "repeats": sum(rec.repeats for rec in result.history),
         "stored_results": n_results,

@@ -38,7 +38,7 @@ from tqdm import tqdm
 from morphdrone.store import ResultStore
 from morphdrone.sweep import Task, options_hash, run_sweep
 
-from .config import RunConfig
+from .config import RunConfig, load_initial_design
 from .evaluate import Candidate, evaluate, trajectory_path
 from .space import CodesignError
 
@@ -74,6 +74,7 @@ class GenerationRecord:
     solved: int = 0  # computed in this generation
     looked_up: int = 0  # already in the store: duplicates, or done before a kill
     failed: int = 0  # failed solves among `solved`
+    skipped: int = 0  # scenarios not flown by designs that failed the screening scenario
     new_designs: int = 0
     repeats: int = 0  # individuals equal to an earlier one of the same generation (not tasks)
     wall_time: float = 0.0  # of this generation (the part after a resume, if resumed)
@@ -209,6 +210,13 @@ class CodesignRun:
         self._designs[ind.design_id] = design
         return design
 
+    def initial_individual(self, text: str) -> Individual:
+        """One of the run file's initial designs, as its canonical chromosome."""
+        ind = Individual(self.space.encode(load_initial_design(text)))
+        self.space.canonicalize(ind)
+        self._identify(ind)
+        return ind
+
     def new_individual(self) -> Individual:
         ind = Individual(random.randint(0, up) for up in self.space.upper)
         self.space.canonicalize(ind)
@@ -285,8 +293,11 @@ class CodesignRun:
         errors: list[str] = []
 
         def on_put(result: Any) -> None:
-            rec.solved += 1
-            rec.failed += not result.get("success")
+            if result.get("skipped"):
+                rec.skipped += 1
+            else:
+                rec.solved += 1
+                rec.failed += not result.get("success")
             if result.get("error"):
                 errors.append(str(result.get("status")))
             bar.set_postfix(failed=rec.failed, front=front_size, refresh=False)
@@ -341,8 +352,8 @@ class CodesignRun:
         keep = []
         for t in tasks:
             r0 = self.store.get(t.design_id, first, self.ohash)
-            if r0 is not None and r0["success"]:
-                keep.append(t)
+            if r0 is None or r0["success"] or r0["extra"].get("error"):
+                keep.append(t)  # flew, or an evaluator error: not a verdict on the design
             elif self.store.get(t.design_id, t.scenario_id, self.ohash) is None:
                 status = f"not flown: failed the screening scenario {first}"
                 self.store.put(t.design_id, t.scenario_id, self.ohash,
@@ -374,8 +385,9 @@ class CodesignRun:
         if self.progress:
             tqdm.write(
                 f"gen {rec.generation}/{self.config.generations}: {rec.new_designs} new "
-                f"designs, {rec.solved} solves ({rec.failed} failed), {rec.looked_up} "
-                f"looked up, front {len(rec.front)}, {rec.wall_time:.1f} s",
+                f"designs, {rec.solved} solves ({rec.failed} failed), "
+                + (f"{rec.skipped} skipped by screening, " if rec.skipped else "")
+                + f"{rec.looked_up} looked up, front {len(rec.front)}, {rec.wall_time:.1f} s",
                 file=sys.stderr,
             )
         return rec
@@ -444,7 +456,10 @@ class CodesignRun:
         else:
             self.seed(cfg.seed)
             with self._search_random():
-                population = [self.new_individual() for _ in range(cfg.population)]
+                population = [self.initial_individual(d) for d in cfg.initial_designs]
+                population += [
+                    self.new_individual() for _ in range(cfg.population - len(population))
+                ]
             rec = self.evaluate(population, 0)
             population = tools.selNSGA2(population, cfg.population)  # sets crowding distances
             self.record(rec, population)

@@ -6,9 +6,9 @@ generations: 6
 crossover_probability: 0.9
 mutation_probability: 1/15
 seed: 1
-scenarios:
-  - slalom:v=8,pitch=0
+scenarios:  # the first is the screening scenario
   - slalom:v=10,pitch=0
+  - slalom:v=8,pitch=0
   - slalom:v=12,pitch=0
   - slalom:v=10,pitch=5
   - slalom:v=10,pitch=-5
@@ -21,6 +21,10 @@ warm_start: true
 # Most random designs cannot fly: each is flown through the first scenario alone, and only those
 # that fly it go on to the other four (a design that fails it counts as failing all five).
 screening: true
+# Generation 0 starts from the three shipped examples (which fly these missions) and 21 random
+# designs: random designs of this space rarely fly the slalom (0 of 24 with seed 1), and a search
+# with no design that flies has no front to improve.
+initial_designs: [twist, sweep_twist, dihedral_sweep_twist]
 failure_value: 1000000.0
 design_space:
   x: {min: -0.4, max: -0.1, step: 0.05}
