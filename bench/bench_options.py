@@ -9,6 +9,9 @@ total wall time.
 
     python bench/bench_options.py                       # default options vs a few alternatives
     python bench/bench_options.py '{}' '{"mu_strategy": "monotone", "mu_init": 0.01}'
+    python bench/bench_options.py '{}' '{"solve.max_restoration_iterations": 40}'
+
+Keys starting with "solve." set a `SolveOptions` field; the others are Ipopt options.
 """
 
 from __future__ import annotations
@@ -68,12 +71,14 @@ def main() -> None:
     print("options | solved | iterations median / p90 | wall median / p90 [s] | total [s]")
     print("---|---|---|---|---")
     for text in args.option_sets:
-        extra = {k: str(v) for k, v in json.loads(text).items()}
+        given = json.loads(text)
+        fields = {k[6:]: v for k, v in given.items() if k.startswith("solve.")}
+        extra = {k: str(v) for k, v in given.items() if not k.startswith("solve.")}
         iterations, walls, solved = [], [], 0
         for dname, design in cases:
             for mname, scenario in missions:
                 t0 = time.perf_counter()
-                tr = solve(design, scenario, SolveOptions(ipopt=extra))
+                tr = solve(design, scenario, SolveOptions(ipopt=extra, **fields))
                 walls.append(time.perf_counter() - t0)
                 iterations.append(tr.iterations)
                 solved += bool(tr.success)

@@ -58,6 +58,8 @@ def main(argv: list[str] | None = None) -> int:
         help="wall seconds before a solve is killed (stored as failed), 0: none",
     )
     ap.add_argument("--deadline", type=float, help="stop after this many seconds, report partial")
+    ap.add_argument("--time-step-max", type=float, default=0.1,
+                    help="upper bound of the time steps [s] (default: the paper's)")  # fmt: skip
     ap.add_argument("--json", action="store_true", help="print the figures as JSON")
     args = ap.parse_args(argv)
 
@@ -76,6 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.deadline:
         signal.setitimer(signal.ITIMER_REAL, args.deadline)
     unfinished: list[str] = []
+    solve = {"max_cpu_time": args.max_cpu_time, "time_step_max": args.time_step_max}
     with tempfile.TemporaryDirectory(prefix="bench-validate-") as tmp:
         out = Path(args.out) if args.out else Path(tmp)
         if (out / v.STORE_NAME).exists():
@@ -85,13 +88,13 @@ def main(argv: list[str] | None = None) -> int:
         try:
             _, store, options = v.run_validation(
                 [design], scenarios, out, workers=args.workers, scheduler=args.scheduler,
-                solve={"max_cpu_time": args.max_cpu_time}, task_timeout=args.task_timeout or None,
+                solve=solve, task_timeout=args.task_timeout or None,
             )  # fmt: skip
         except KeyboardInterrupt:
             from morphdrone.store import ResultStore
 
             store = ResultStore(out / v.STORE_NAME)
-            options = v.ValidateOptions(solve={"max_cpu_time": args.max_cpu_time},
+            options = v.ValidateOptions(solve=solve,
                                         task_timeout=args.task_timeout or None)  # fmt: skip
         signal.setitimer(signal.ITIMER_REAL, 0)
         wall = time.perf_counter() - t0
@@ -117,12 +120,18 @@ def main(argv: list[str] | None = None) -> int:
         "median_energy_per_d_J_per_m": _median(ds.energy_per_d),
         "median_time_per_d_s_per_m": _median(ds.time_per_d),
         "statuses": dict(Counter(str(r["status"]) for r in rows).most_common()),
+        "failed_with_time_steps_at_bound": sum(
+            "time steps at their upper bound" in str(r["extra"].get("diagnosis", ""))
+            for r in rows
+            if not r["success"]
+        ),
     }
     if args.json:  # NaN is not JSON: null
         clean = {k: (None if isinstance(x, float) and x != x else x) for k, x in figures.items()}
         print(json.dumps(clean, indent=2))
         return 0
-    print(f"design {figures['design']}, {args.n} validation scenarios (seed {args.seed}), "
+    print(f"design {figures['design']}, {args.n} validation scenarios (seed {args.seed}, "
+          f"time steps <= {args.time_step_max} s), "
           f"{figures['backend']}")  # fmt: skip
     print(f"  wall time            {wall:8.1f} s for {len(rows)} solves")
     if unfinished:
@@ -138,6 +147,8 @@ def main(argv: list[str] | None = None) -> int:
     print(
         "  statuses             " + ", ".join(f"{k}: {n}" for k, n in figures["statuses"].items())
     )
+    print(f"  failed, time steps at their bound ({args.time_step_max} s): "
+          f"{figures['failed_with_time_steps_at_bound']}")  # fmt: skip
     return 0
 
 

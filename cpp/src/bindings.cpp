@@ -138,6 +138,7 @@ PYBIND11_MODULE(_core, m) {
   MD_FIELD(success);
   MD_FIELD(status);
   MD_FIELD(status_text);
+  MD_FIELD(diagnosis);
   MD_FIELD(iterations);
   MD_FIELD(attempts);
   MD_FIELD(solve_time);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <cstdlib>
 #include <cmath>
 #include <stdexcept>
@@ -35,6 +36,13 @@ struct ScopedTimer {
 };
 
 // Ipopt TNLP over a Transcription.
+// CPU time of the calling thread: solves on other threads do not count against a solve's limit.
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 class Nlp : public Ipopt::TNLP {
  public:
   Nlp(Transcription& t, std::vector<double> start) : t_(t), start_(std::move(start)) {}
@@ -133,6 +141,12 @@ class Nlp : public Ipopt::TNLP {
   bool intermediate_callback(Ipopt::AlgorithmMode mode, Index, Number, Number, Number, Number,
                              Number, Number, Number, Number, Index,
                              const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    // Ipopt 3.11 checks max_cpu_time in its main loop only: a restoration phase could run on
+    // past it (seen: 3.5 min of CPU against a 60 s limit). Check it here, in every mode.
+    if (max_cpu_seconds_ > 0 && thread_cpu_seconds() - cpu_start_ > max_cpu_seconds_) {
+      cpu_exceeded_ = true;
+      return false;
+    }
     restoration_run_ = mode == Ipopt::RestorationPhaseMode ? restoration_run_ + 1 : 0;
     if (max_restoration_ > 0 && restoration_run_ > max_restoration_) {
       restoration_stalled_ = true;
@@ -156,7 +170,8 @@ class Nlp : public Ipopt::TNLP {
 
   std::vector<double> solution_;
   int max_restoration_ = 0, restoration_run_ = 0;
-  bool restoration_stalled_ = false;
+  bool restoration_stalled_ = false, cpu_exceeded_ = false;
+  double max_cpu_seconds_ = 0.0, cpu_start_ = thread_cpu_seconds();
   double objective_ = 0.0;
   double eval_seconds_ = 0.0;  // wall time in our callbacks (generated functions and assembly)
 
@@ -226,6 +241,61 @@ void make_lifted_consistent(Transcription& t, std::vector<double>& x, int nj, in
   t.invalidate();
 }
 
+// Pushes a guess path out of the spheres and vertical cylinders it crosses: a smooth bump
+// (cos^2 in arc length) perpendicular to the path, clear of the obstacle by the drone's extent
+// plus a margin, that vanishes at the checkpoint knots. A straight guess through the middle of
+// an obstacle leaves Ipopt no side to prefer, and it often ends in a point of local
+// infeasibility (most failed validation missions had their guess through a sphere).
+void deform_around_obstacles(std::vector<Eigen::Vector3d>& curve, const std::vector<int>& fixed,
+                             const std::vector<Obstacle>& obstacles, double extent) {
+  const int N = static_cast<int>(curve.size()) - 1;
+  if (N < 2) return;
+  for (const auto& ob : obstacles) {
+    if (ob.kind == Obstacle::Kind::HalfSpace) continue;
+    const bool cylinder = ob.kind == Obstacle::Kind::Cylinder;
+    auto rel_of = [&](int k) {
+      Eigen::Vector3d r = curve[k] - ob.center;
+      if (cylinder) r.z() = 0.0;
+      return r;
+    };
+    int kc = 0;
+    for (int k = 1; k <= N; ++k)
+      if (rel_of(k).norm() < rel_of(kc).norm()) kc = k;
+    const double need = ob.radius + extent + 0.5;
+    if (rel_of(kc).norm() >= need) continue;
+    Eigen::Vector3d tangent = curve[std::min(kc + 1, N)] - curve[std::max(kc - 1, 0)];
+    if (cylinder) tangent.z() = 0.0;
+    if (tangent.norm() < 1e-9) continue;
+    tangent.normalize();
+    Eigen::Vector3d rel = rel_of(kc);
+    Eigen::Vector3d n = rel - rel.dot(tangent) * tangent;
+    const double perp = n.norm();
+    if (perp < 1e-3) n = Eigen::Vector3d(-tangent.y(), tangent.x(), 0.0);  // left of travel
+    if (n.norm() < 1e-9) n = Eigen::Vector3d::UnitZ();
+    n.normalize();
+    const double amount = need - perp;
+    if (amount <= 0) continue;
+    // arc length from kc, and the room on each side before a fixed knot
+    std::vector<double> arc(N + 1, 0.0);
+    for (int k = kc + 1; k <= N; ++k) arc[k] = arc[k - 1] + (curve[k] - curve[k - 1]).norm();
+    for (int k = kc - 1; k >= 0; --k) arc[k] = arc[k + 1] - (curve[k + 1] - curve[k]).norm();
+    double before = 2.5 * need, after = 2.5 * need;
+    for (int f : fixed) {
+      if (f < 0 || f > N) continue;
+      if (f <= kc) before = std::min(before, -arc[f]);
+      if (f >= kc) after = std::min(after, arc[f]);
+    }
+    if (before <= 0 || after <= 0) continue;  // an obstacle at a checkpoint: nothing to bend
+    for (int k = 0; k <= N; ++k) {
+      const double span = arc[k] < 0 ? before : after;
+      const double u = std::abs(arc[k]) / span;
+      if (u >= 1.0) continue;
+      const double w = std::cos(0.5 * M_PI * u);
+      curve[k] += amount * w * w * n;
+    }
+  }
+}
+
 // Initial guess: flight at the initial speed along a smooth (Hermite) curve through the checkpoint
 // positions, trimmed in pitch and thrust for straight flight, banked for each turn as in a
 // coordinated turn, with every integration constraint met exactly (velocities, angular rates and
@@ -292,6 +362,20 @@ std::vector<double> initial_guess(Transcription& t, const Model& model, const Sc
       const double u = (std::max(i - 1, 0) + (i > 0 ? frac : 0.0)) / fine;
       curve[k] = hermite(wp[s], tan[s], wp[s + 1], tan[s + 1], u);
     }
+  }
+  {  // the drone's extent: its collision points around the base at knot 0
+    double* x0 = x.data();
+    x0[xv.q()] = 1.0;
+    x0[xv.v()] = speed;
+    t.invalidate();
+    const Eigen::VectorXd& y = t.outputs(x.data(), 0);
+    layout::KnotOutputs yo{nj};
+    double extent = 0.0;
+    for (int i = 0; i < 6; ++i)
+      extent = std::max(extent, y.segment<3>(yo.collision_points() + 3 * i).norm());
+    std::fill(x.begin(), x.begin() + t.nx(), 0.0);
+    t.invalidate();
+    deform_around_obstacles(curve, wk, sc.obstacles, extent);
   }
   for (int s = 0; s < m; ++s) {
     double len = 0.0;
@@ -739,6 +823,7 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     }
     Ipopt::SmartPtr<Nlp> nlp = new Nlp(t, start);
     nlp->max_restoration_ = options.max_restoration_iterations;
+    nlp->max_cpu_seconds_ = options.max_cpu_time;
     const bool warm = attempt == 0 && warm_start &&
                       warm_start->constraint_multipliers.size() == t.n_constraints() &&
                       warm_start->bound_multipliers_lower.size() == t.n_variables() &&
@@ -780,6 +865,23 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
       case Ipopt::Invalid_Number_Detected: result.status_text = "Invalid_Number_Detected"; break;
       default: result.status_text = "Ipopt status " + std::to_string(static_cast<int>(status));
     }
+    if (!result.success && !nlp->solution_.empty()) {
+      // A frequent cause of infeasible missions: the time steps at their upper bound, i.e. the
+      // knots cannot span the mission at a speed the drone can fly down to. Say so.
+      int at_bound = 0;
+      for (int k = 1; k <= scenario.knots; ++k)
+        at_bound += nlp->solution_[t.time_step_variable(k)] >= 0.99 * limits.time_step_max;
+      if (at_bound * 3 >= scenario.knots) {
+        char text[256];
+        std::snprintf(text, sizeof text,
+                      "time steps at their upper bound (%.3g s) at %d of %d knots: the mission "
+                      "may need more knots or a larger time_step_max",
+                      limits.time_step_max, at_bound, scenario.knots);
+        result.diagnosis = text;
+      }
+    }
+    if (result.success) result.diagnosis.clear();
+    if (nlp->cpu_exceeded_) result.status_text = "Maximum_CpuTime_Exceeded";
     if (nlp->restoration_stalled_)
       result.status_text = "Restoration_Stalled (more than " +
                            std::to_string(options.max_restoration_iterations) +

@@ -76,7 +76,9 @@ def _validate(args) -> int:
     scenarios = [load_scenario(n) for n in names]  # every name checked before any solve
     if args.limit is not None:
         scenarios = scenarios[: args.limit]
-    solve = {"max_iterations": args.max_iterations, "max_cpu_time": args.max_cpu_time}
+    solve = {"max_iterations": args.max_iterations, "max_cpu_time": args.max_cpu_time,
+             "max_restoration_iterations": args.max_restoration_iterations,
+             "time_step_max": args.time_step_max}  # fmt: skip
     out = Path(args.out)
     where = args.scheduler or f"{args.workers} local processes"
     v.log(f"validate: {len(designs)} design(s) x {len(scenarios)} scenarios on {where} -> {out}")
@@ -161,6 +163,12 @@ def build_parser() -> argparse.ArgumentParser:
     val.add_argument("--out", default="results/validate", help="run folder (store, figures)")
     val.add_argument("--max-iterations", type=int, default=500)
     val.add_argument("--max-cpu-time", type=float, default=60.0, help="seconds per attempt")
+    val.add_argument("--time-step-max", type=float, default=0.1, metavar="SECONDS",
+                     help="upper bound of the time steps (default 0.1 s, the paper's); with N = "
+                          "2d + 30 knots it caps a mission's duration")  # fmt: skip
+    val.add_argument("--max-restoration-iterations", type=int, default=0, metavar="N",
+                     help="end an attempt after N iterations in a row restoring feasibility "
+                          "(0: no limit)")  # fmt: skip
     val.add_argument(
         "--task-timeout",
         type=float,

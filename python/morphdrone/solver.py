@@ -127,12 +127,14 @@ class Trajectory:
     bound_multipliers_lower: np.ndarray
     bound_multipliers_upper: np.ndarray
     meta: dict = field(default_factory=dict)
+    # why a failed solve probably failed, when the solver can tell (else empty)
+    diagnosis: str = ""
 
     @classmethod
     def _from_core(cls, t, meta: dict) -> Trajectory:
         kw = {n: getattr(t, n) for n in _SCALARS}
         kw.update({n: np.array(getattr(t, n)) for n in _ARRAYS})
-        return cls(**kw, meta=meta)
+        return cls(**kw, meta=meta, diagnosis=t.diagnosis)
 
     def _to_core(self):
         from . import _core
@@ -154,6 +156,7 @@ class Trajectory:
             "energy": float(self.energy),
             "objective": float(self.objective),
             "max_violation": float(self.max_violation),
+            **({"diagnosis": self.diagnosis} if self.diagnosis else {}),
         }
 
     def save(self, path: str | Path) -> Path:
@@ -164,6 +167,7 @@ class Trajectory:
 
         data["format"] = np.asarray(TRAJECTORY_FORMAT)
         data["meta"] = np.asarray(json.dumps(self.meta))
+        data["diagnosis"] = np.asarray(self.diagnosis)
         np.savez_compressed(path, **data)
         return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
 
@@ -179,7 +183,8 @@ class Trajectory:
                 v = f[n].item()
                 kw[n] = v
             meta = json.loads(str(f["meta"]))
-        return cls(**kw, meta=meta)
+            diagnosis = str(f["diagnosis"]) if "diagnosis" in f else ""  # older files: none
+        return cls(**kw, meta=meta, diagnosis=diagnosis)
 
 
 def rpy_to_quaternion(roll: float, pitch: float, yaw: float) -> np.ndarray:

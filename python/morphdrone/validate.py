@@ -165,6 +165,8 @@ def _evaluate_here(design: Any, scenario: Any, options: ValidateOptions) -> dict
         "objective": traj.objective,
         "attempts": traj.attempts,
     }
+    if traj.diagnosis:
+        res["diagnosis"] = traj.diagnosis
     if options.run_dir:
         rel = trajectory_relpath(design.design_id(), scenario.scenario_id())
         path = Path(options.run_dir) / rel

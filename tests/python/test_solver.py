@@ -155,8 +155,27 @@ def test_restoration_limit_ends_an_impossible_mission_early():
     assert not tr.success
     assert tr.status_text.startswith("Restoration_Stalled"), tr.status_text
     assert tr.iterations < 300
+    # the likely cause is named: every step at its upper bound cannot span 200 m
+    assert "time steps at their upper bound" in tr.diagnosis, tr.diagnosis
+    assert tr.summary()["diagnosis"] == tr.diagnosis
     with pytest.raises(ValueError, match="max_restoration_iterations"):
         solve(design, far, SolveOptions(max_restoration_iterations=-1))
+
+
+def test_initial_path_goes_around_a_sphere_on_the_straight_line():
+    """A sphere centred on the straight line between start and checkpoint: the start path (after
+    one iteration) already passes beside it, not through it."""
+    design = load_example(DESIGN)
+    sc = Scenario(
+        name="sphere ahead",
+        knots=40,
+        initial=InitialState(velocity=np.array([10.0, 0, 0])),
+        checkpoints=(Checkpoint(knot=40, position=Target(np.array([40.0, 0, 0]), tolerance=0.5)),),
+        obstacles=(Sphere(np.array([20.0, 0, 0]), 3.0),),
+    )
+    tr = solve(design, sc, SolveOptions(max_iterations=1, retry=False))
+    distance = np.linalg.norm(tr.position - np.array([[20.0], [0], [0]]), axis=0)
+    assert distance.min() > 3.0, distance.min()
 
 
 def test_published_opt1_flies_the_slalom_around_its_obstacles(reference_dir):

@@ -94,6 +94,7 @@ struct Trajectory {
   bool success = false;
   int status = 0;  // Ipopt's ApplicationReturnStatus
   std::string status_text;
+  std::string diagnosis;  // why a failed solve probably failed, when the solver can tell
   int iterations = 0;
   int attempts = 0;
   double solve_time = 0.0;     // wall time [s], all attempts

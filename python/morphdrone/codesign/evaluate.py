@@ -93,6 +93,8 @@ def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]
     }
     if warm_note:
         out["warm_start_note"] = warm_note
+    if traj.diagnosis:
+        out["diagnosis"] = traj.diagnosis
     if traj.success and candidate.trajectory_dir:
         # Only successful trajectories are kept: they are the warm starts of the children.
         path = trajectory_path(
