@@ -76,14 +76,16 @@ def test_warm_start_from_own_solution_converges_fast(solved):
     assert again.iterations <= tr.iterations
 
 
-def straight(knots=20, **initial):
+def straight(knots=20, end=10.0, tolerance=1.0, obstacles=(), **initial):
+    """Straight ahead from 10 m/s to a checkpoint `end` metres down the x axis at the last knot."""
     return Scenario(
         name="straight",
         knots=knots,
         initial=InitialState(velocity=np.array([10.0, 0, 0]), **initial),
         checkpoints=(
-            Checkpoint(knot=knots, position=Target(np.array([10.0, 0, 0]), tolerance=1.0)),
+            Checkpoint(knot=knots, position=Target(np.array([end, 0, 0]), tolerance=tolerance)),
         ),
+        obstacles=obstacles,
     )
 
 
@@ -125,11 +127,7 @@ def test_bad_inputs_are_refused_before_solving():
 
 def test_start_inside_sphere_is_refused_by_the_scenario():
     with pytest.raises(ValueError, match="obstacle"):
-        Scenario(
-            name="x", knots=10, initial=InitialState(velocity=np.array([10.0, 0, 0])),
-            checkpoints=(Checkpoint(knot=10, position=Target(np.array([10.0, 0, 0]), tolerance=1.0)),),
-            obstacles=(Sphere(np.zeros(3), 2.0),),
-        )  # fmt: skip
+        straight(knots=10, obstacles=(Sphere(np.zeros(3), 2.0),))
 
 
 def test_solver_failure_is_a_result_not_a_crash():
@@ -144,12 +142,7 @@ def test_solver_failure_is_a_result_not_a_crash():
 def test_restoration_limit_ends_an_impossible_mission_early():
     design = load_example(DESIGN)
     # 200 m in 20 knots of at most 0.1 s at most 25 m/s: out of reach, Ipopt restores in vain
-    far = Scenario(
-        name="too far",
-        knots=20,
-        initial=InitialState(velocity=np.array([10.0, 0, 0])),
-        checkpoints=(Checkpoint(knot=20, position=Target(np.array([200.0, 0, 0]), tolerance=1.0)),),
-    )
+    far = straight(knots=20, end=200.0)
     tr = solve(design, far, SolveOptions(max_iterations=300, retry=False,
                                          max_restoration_iterations=10))  # fmt: skip
     assert not tr.success
@@ -166,12 +159,8 @@ def test_initial_path_goes_around_a_sphere_on_the_straight_line():
     """A sphere centred on the straight line between start and checkpoint: the start path (after
     one iteration) already passes beside it, not through it."""
     design = load_example(DESIGN)
-    sc = Scenario(
-        name="sphere ahead",
-        knots=40,
-        initial=InitialState(velocity=np.array([10.0, 0, 0])),
-        checkpoints=(Checkpoint(knot=40, position=Target(np.array([40.0, 0, 0]), tolerance=0.5)),),
-        obstacles=(Sphere(np.array([20.0, 0, 0]), 3.0),),
+    sc = straight(
+        knots=40, end=40.0, tolerance=0.5, obstacles=(Sphere(np.array([20.0, 0, 0]), 3.0),)
     )
     tr = solve(design, sc, SolveOptions(max_iterations=1, retry=False))
     distance = np.linalg.norm(tr.position - np.array([[20.0], [0], [0]]), axis=0)

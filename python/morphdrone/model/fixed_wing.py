@@ -39,10 +39,11 @@ from .description import (
 from .parameters import (
     N_AERO_BODIES,
     N_COLLISION_POINTS,
-    POWER_SMOOTHING,
     Environment,
     _inertia_entries,
     _placement_entries,
+    block_writer,
+    put_environment,
 )
 from .symbolic import Link, SymbolicModel, _inertia, _rotation
 
@@ -144,24 +145,10 @@ class FixedWingLayout:
 
 def pack_fixed_wing(desc: FixedWingDescription, environment: Environment | None = None):
     """The parameter vector of a fixed-wing drone in an environment."""
-    env = environment or Environment()
     layout = FixedWingLayout()
     values = np.zeros(layout.size)
-
-    def put(name: str, data) -> None:
-        k, n = layout.offsets[name]
-        data = np.asarray(data, dtype=float).ravel()
-        if data.size != n:
-            raise ValueError(f"parameter block {name} expects {n} values, got {data.size}")
-        if not np.all(np.isfinite(data)):
-            raise ValueError(f"parameter block {name} has non-finite values: {data}")
-        values[k : k + n] = data
-
-    put("gravity", env.gravity)
-    put("wind", env.wind)
-    put("air_density", env.air_density)
-    put("air_viscosity", env.air_viscosity)
-    put("power_smoothing", POWER_SMOOTHING)
+    put = block_writer(layout.offsets, values)
+    put_environment(put, environment or Environment())
     put("base.inertia", _inertia_entries(desc.base_inertia))
     if len(desc.control_joints) != N_CONTROL_JOINTS:
         raise ValueError(

@@ -1,8 +1,9 @@
 """Everything one knot of the trajectory optimisation needs, as one CasADi function.
 
-The optimiser (C++) calls, per knot k, ``knot(x_k, x_{k-1}, dt_k, params) -> y_k`` together with its
-sparse Jacobian and the Hessian of ``lambda . y_k``; all constraints and the running cost are entries
-of y_k or simple functions of them, so one generated function shares every common subexpression.
+The optimiser (C++) calls, per knot k, ``knot(x_k, x_{k-1}, dt_k, params) -> y_k`` together with
+its sparse Jacobian and the Hessian of ``lambda . y_k``; all constraints and the running cost are
+entries of y_k or simple functions of them, so one generated function shares every common
+subexpression.
 The layouts below are mirrored in cpp/include/morphdrone/layout.hpp (a test checks the sizes).
 
 Knot variables x_k: s, s_dot, s_ddot, tau, tau_dot (n_joints each), p, v, v_dot (3 each, world),

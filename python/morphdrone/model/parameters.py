@@ -91,6 +91,30 @@ class ParameterLayout:
         return list(self.offsets)
 
 
+def block_writer(offsets: dict, values: np.ndarray):
+    """put(name, data): writes one named block of a parameter vector, checking size and values."""
+
+    def put(name: str, data) -> None:
+        k, n = offsets[name]
+        data = np.asarray(data, dtype=float).ravel()
+        if data.size != n:
+            raise ValueError(f"parameter block {name} expects {n} values, got {data.size}")
+        if not np.all(np.isfinite(data)):
+            raise ValueError(f"parameter block {name} has non-finite values: {data}")
+        values[k : k + n] = data
+
+    return put
+
+
+def put_environment(put, env: Environment) -> None:
+    """The blocks every variant shares: environment and power smoothing."""
+    put("gravity", env.gravity)
+    put("wind", env.wind)
+    put("air_density", env.air_density)
+    put("air_viscosity", env.air_viscosity)
+    put("power_smoothing", POWER_SMOOTHING)
+
+
 def _inertia_entries(inertia: Inertia) -> list[float]:
     I = np.asarray(inertia.inertia, dtype=float)
     return [
@@ -117,24 +141,10 @@ def pack(description: ModelDescription, environment: Environment | None = None) 
         from .fixed_wing import pack_fixed_wing
 
         return pack_fixed_wing(description, environment)
-    env = environment or Environment()
     layout = ParameterLayout(description.joints_per_wing)
     values = np.zeros(layout.size)
-
-    def put(name: str, data) -> None:
-        k, n = layout.offsets[name]
-        data = np.asarray(data, dtype=float).ravel()
-        if data.size != n:
-            raise ValueError(f"parameter block {name} expects {n} values, got {data.size}")
-        if not np.all(np.isfinite(data)):
-            raise ValueError(f"parameter block {name} has non-finite values: {data}")
-        values[k : k + n] = data
-
-    put("gravity", env.gravity)
-    put("wind", env.wind)
-    put("air_density", env.air_density)
-    put("air_viscosity", env.air_viscosity)
-    put("power_smoothing", POWER_SMOOTHING)
+    put = block_writer(layout.offsets, values)
+    put_environment(put, environment or Environment())
     put("base.inertia", _inertia_entries(description.base_inertia))
     for wing in description.wings:
         if len(wing.joints) != description.joints_per_wing:
@@ -178,7 +188,8 @@ def pack(description: ModelDescription, environment: Environment | None = None) 
     for pts in points:
         if pts.shape[0] != N_COLLISION_POINTS_PER_BODY:
             raise ValueError(
-                f"each body needs {N_COLLISION_POINTS_PER_BODY} collision points, got {pts.shape[0]}"
+                f"each body needs {N_COLLISION_POINTS_PER_BODY} collision points, "
+                f"got {pts.shape[0]}"
             )
     put("collision_points", np.concatenate(points))
     return values
