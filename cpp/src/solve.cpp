@@ -35,7 +35,6 @@ struct ScopedTimer {
   }
 };
 
-// Ipopt TNLP over a Transcription.
 // CPU time of the calling thread: solves on other threads do not count against a solve's limit.
 double thread_cpu_seconds() {
   timespec ts{};
@@ -43,6 +42,7 @@ double thread_cpu_seconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
+// Ipopt TNLP over a Transcription.
 class Nlp : public Ipopt::TNLP {
  public:
   Nlp(Transcription& t, std::vector<double> start) : t_(t), start_(std::move(start)) {}
@@ -244,8 +244,9 @@ void make_lifted_consistent(Transcription& t, std::vector<double>& x, int nj, in
 // Pushes a guess path out of the spheres and vertical cylinders it crosses: a smooth bump
 // (cos^2 in arc length) perpendicular to the path, clear of the obstacle by the drone's extent
 // plus a margin, that vanishes at the checkpoint knots. A straight guess through the middle of
-// an obstacle leaves Ipopt no side to prefer, and it often ends in a point of local
-// infeasibility (most failed validation missions had their guess through a sphere).
+// an obstacle leaves Ipopt no side to prefer, and it can end in a point of local infeasibility
+// (it did for opt1 on validation:d=30,gamma=0,r=4,v=10,pitch=0, which now solves in 33
+// iterations).
 void deform_around_obstacles(std::vector<Eigen::Vector3d>& curve, const std::vector<int>& fixed,
                              const std::vector<Obstacle>& obstacles, double extent) {
   const int N = static_cast<int>(curve.size()) - 1;
