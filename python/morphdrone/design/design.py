@@ -372,13 +372,7 @@ class Design:
     @classmethod
     def from_yaml(cls, path: str | Path) -> Design:
         path = Path(path)
-        try:
-            data = yaml.safe_load(path.read_text())
-        except OSError as exc:
-            raise DesignError(f"design file {path}: cannot read ({exc.strerror})") from exc
-        except yaml.YAMLError as exc:
-            raise DesignError(f"design file {path}: not valid YAML ({exc})") from exc
-        return cls.from_dict(data, source_dir=path.resolve().parent)
+        return cls.from_dict(read_design_file(path), source_dir=path.resolve().parent)
 
     def to_yaml(self, path: str | Path | None = None) -> str:
         text = yaml.safe_dump(self.to_dict(), sort_keys=False, allow_unicode=True)
@@ -671,6 +665,16 @@ _EXAMPLES = ("data", "examples")
 def example_names() -> list[str]:
     root = resources.files("morphdrone.design").joinpath(*_EXAMPLES)
     return sorted(e.name[: -len(".yaml")] for e in root.iterdir() if e.name.endswith(".yaml"))
+
+
+def read_design_file(path: Path) -> Any:
+    """The YAML content of a design file, or a DesignError naming the file and the problem."""
+    try:
+        return yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise DesignError(f"design file {path}: cannot read ({exc.strerror})") from exc
+    except yaml.YAMLError as exc:
+        raise DesignError(f"design file {path}: not valid YAML ({exc})") from exc
 
 
 def load_example(name: str) -> Design:

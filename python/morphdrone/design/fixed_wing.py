@@ -28,6 +28,7 @@ import yaml
 from morphdrone.aero.basis import N_BASIS
 from morphdrone.aero.control_basis import N_CONTROL
 from morphdrone.design.catalogs import propulsion_catalog, servomotor_catalog
+from morphdrone.design.design import read_design_file
 from morphdrone.design.errors import DesignError
 from morphdrone.design.mass import MassProperties, combine
 from morphdrone.model.description import (
@@ -259,13 +260,7 @@ class FixedWingDesign:
     @classmethod
     def from_yaml(cls, path: str | Path) -> FixedWingDesign:
         path = Path(path)
-        try:
-            data = yaml.safe_load(path.read_text())
-        except OSError as exc:
-            raise DesignError(f"design file {path}: cannot read ({exc.strerror})") from exc
-        except yaml.YAMLError as exc:
-            raise DesignError(f"design file {path}: not valid YAML ({exc})") from exc
-        return cls.from_dict(data, source_dir=path.parent)
+        return cls.from_dict(read_design_file(path), source_dir=path.parent)
 
     def to_yaml(self, path: str | Path | None = None) -> str:
         text = yaml.safe_dump(self.to_dict(), sort_keys=False, allow_unicode=True)

@@ -43,7 +43,9 @@ from .parameters import (
     _inertia_entries,
     _placement_entries,
     block_writer,
+    put_aero_frame,
     put_environment,
+    put_joint,
 )
 from .symbolic import Link, SymbolicModel, _inertia, _rotation
 
@@ -156,26 +158,11 @@ def pack_fixed_wing(desc: FixedWingDescription, environment: Environment | None 
             f"({', '.join(CONTROL_JOINTS)}), got {len(desc.control_joints)}"
         )
     for j, joint in enumerate(desc.control_joints):
-        p = f"control{j}"
-        rot, tr = _placement_entries(joint.placement)
-        put(p + ".rotation", rot)
-        put(p + ".translation", tr)
-        axis = np.asarray(joint.axis, dtype=float)
-        put(p + ".axis", axis / np.linalg.norm(axis))
-        put(p + ".inertia", _inertia_entries(joint.child_inertia))
-        servo = joint.servomotor
-        put(p + ".friction", servo.viscous_friction)
-        put(p + ".copper_loss", servo.resistance / servo.torque_constant**2)
+        put_joint(put, f"control{j}", joint)
     if len(desc.aero_bodies) != N_AERO_BODIES:
         raise ValueError(f"expected {N_AERO_BODIES} aerodynamic bodies (airframe, two probes)")
     for b, body in enumerate(desc.aero_bodies):
-        p = f"aero{b}"
-        rot, tr = _placement_entries(body.frame)
-        put(p + ".rotation", rot)
-        put(p + ".translation", tr)
-        put(p + ".area", body.area)
-        put(p + ".chord", body.chord)
-        put(p + ".span", body.span)
+        put_aero_frame(put, f"aero{b}", body)
     model = desc.aero_bodies[0].model
     put("aero0.coefficients", np.asarray(model.coefficients, dtype=float).reshape(6, N_BASIS))
     control = getattr(model, "control_coefficients", None)

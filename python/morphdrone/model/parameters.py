@@ -115,6 +115,30 @@ def put_environment(put, env: Environment) -> None:
     put("power_smoothing", POWER_SMOOTHING)
 
 
+def put_joint(put, prefix: str, joint) -> None:
+    """The blocks of one servo-driven joint: placement, axis, child inertia, servo losses."""
+    rot, tr = _placement_entries(joint.placement)
+    put(prefix + ".rotation", rot)
+    put(prefix + ".translation", tr)
+    axis = np.asarray(joint.axis, dtype=float)
+    put(prefix + ".axis", axis / np.linalg.norm(axis))
+    put(prefix + ".inertia", _inertia_entries(joint.child_inertia))
+    servo = joint.servomotor
+    put(prefix + ".friction", servo.viscous_friction)
+    # DC-motor copper loss R * (tau / k_t)^2; see docs/model.md for the paper's form.
+    put(prefix + ".copper_loss", servo.resistance / servo.torque_constant**2)
+
+
+def put_aero_frame(put, prefix: str, body) -> None:
+    """The blocks of one aerodynamic body but its coefficients: frame and reference sizes."""
+    rot, tr = _placement_entries(body.frame)
+    put(prefix + ".rotation", rot)
+    put(prefix + ".translation", tr)
+    put(prefix + ".area", body.area)
+    put(prefix + ".chord", body.chord)
+    put(prefix + ".span", body.span)
+
+
 def _inertia_entries(inertia: Inertia) -> list[float]:
     I = np.asarray(inertia.inertia, dtype=float)
     return [
@@ -150,27 +174,12 @@ def pack(description: ModelDescription, environment: Environment | None = None) 
         if len(wing.joints) != description.joints_per_wing:
             raise ValueError("both wings must have the same number of joints")
         for j, joint in enumerate(wing.joints):
-            p = f"{wing.side}.joint{j}"
-            rot, tr = _placement_entries(joint.placement)
-            put(p + ".rotation", rot)
-            put(p + ".translation", tr)
-            axis = np.asarray(joint.axis, dtype=float)
-            put(p + ".axis", axis / np.linalg.norm(axis))
-            put(p + ".inertia", _inertia_entries(joint.child_inertia))
-            put(p + ".friction", joint.servomotor.viscous_friction)
-            servo = joint.servomotor
-            # DC-motor copper loss R * (tau / k_t)^2; see docs/model.md for the paper's form.
-            put(p + ".copper_loss", servo.resistance / servo.torque_constant**2)
+            put_joint(put, f"{wing.side}.joint{j}", joint)
     if len(description.aero_bodies) != N_AERO_BODIES:
         raise ValueError(f"expected {N_AERO_BODIES} aerodynamic bodies (fuselage, right, left)")
     for b, body in enumerate(description.aero_bodies):
         p = f"aero{b}"
-        rot, tr = _placement_entries(body.frame)
-        put(p + ".rotation", rot)
-        put(p + ".translation", tr)
-        put(p + ".area", body.area)
-        put(p + ".chord", body.chord)
-        put(p + ".span", body.span)
+        put_aero_frame(put, p, body)
         put(
             p + ".coefficients",
             np.asarray(body.model.coefficients, dtype=float).reshape(6, N_BASIS),
