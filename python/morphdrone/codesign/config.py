@@ -222,12 +222,8 @@ class RunConfig:
             SolveOptions(**solver).validate()
         except (TypeError, ValueError) as exc:
             raise CodesignError(f"solver: {exc}") from exc
-        warm = merged.get("warm_start", True)
-        if not isinstance(warm, bool):
-            raise CodesignError(f"warm_start must be true or false, got {warm!r}")
-        screening = merged.get("screening", False)
-        if not isinstance(screening, bool):
-            raise CodesignError(f"screening must be true or false, got {screening!r}")
+        warm = _bool(merged.get("warm_start", True), "warm_start")
+        screening = _bool(merged.get("screening", False), "screening")
         initial = merged.get("initial_designs") or []
         if not isinstance(initial, list):
             raise CodesignError(f"initial_designs must be a list of designs, got {initial!r}")
@@ -319,6 +315,12 @@ def _preset_dict(name: str, where: str) -> dict[str, Any]:
 def load_preset(name: str) -> RunConfig:
     """A shipped run file: 'quick' or 'paper'."""
     return RunConfig.from_dict(_preset_dict(name, "preset"), where=f"preset {name}")
+
+
+def _bool(v: Any, name: str) -> bool:
+    if not isinstance(v, bool):
+        raise CodesignError(f"{name} must be true or false, got {v!r}")
+    return v
 
 
 def _int(v: Any, name: str, lo: int) -> int:

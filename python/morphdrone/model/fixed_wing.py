@@ -37,12 +37,16 @@ from .description import (
     Propulsion,
 )
 from .parameters import (
+    COMMON_FIELDS,
     N_AERO_BODIES,
     N_COLLISION_POINTS,
+    PROPELLER_FIELDS,
     Environment,
     _inertia_entries,
     _placement_entries,
+    aero_frame_fields,
     block_writer,
+    joint_fields,
     put_aero_frame,
     put_environment,
     put_joint,
@@ -96,32 +100,16 @@ class FixedWingDescription:
 
 
 def _fields() -> list[tuple[str, int]]:
-    f: list[tuple[str, int]] = [
-        ("gravity", 1),
-        ("wind", 3),
-        ("air_density", 1),
-        ("air_viscosity", 1),
-        ("power_smoothing", 1),
-        ("base.inertia", 10),
-    ]
+    f = list(COMMON_FIELDS)
     for j in range(N_CONTROL_JOINTS):
-        p = f"control{j}"
-        f += [(p + ".rotation", 9), (p + ".translation", 3), (p + ".axis", 3),
-              (p + ".inertia", 10), (p + ".friction", 1), (p + ".copper_loss", 1)]  # fmt: skip
+        f += joint_fields(f"control{j}")
     for b in range(N_AERO_BODIES):
-        p = f"aero{b}"
-        f += [(p + ".rotation", 9), (p + ".translation", 3), (p + ".area", 1), (p + ".chord", 1),
-              (p + ".span", 1)]  # fmt: skip
+        f += aero_frame_fields(f"aero{b}")
     f += [
         ("aero0.coefficients", 6 * N_BASIS),
         ("aero0.control_coefficients", 6 * control_basis.N_CONTROL),
-        ("propeller.rotation", 9),
-        ("propeller.translation", 3),
-        ("propeller.power", 3),
-        ("propeller.torque_ratio", 1),
-        ("collision_points", 3 * N_COLLISION_POINTS),
     ]
-    return f
+    return f + PROPELLER_FIELDS
 
 
 class FixedWingLayout:

@@ -28,45 +28,46 @@ class Environment:
     air_viscosity: float = 1.8375e-5
 
 
+# The blocks every variant shares, and those of one joint and one aerodynamic body (without its
+# coefficients): the layouts below and the writers `put_environment`, `put_joint`,
+# `put_aero_frame` follow these lists.
+COMMON_FIELDS: list[tuple[str, int]] = [
+    ("gravity", 1),
+    ("wind", 3),
+    ("air_density", 1),
+    ("air_viscosity", 1),
+    ("power_smoothing", 1),
+    ("base.inertia", 10),
+]
+PROPELLER_FIELDS: list[tuple[str, int]] = [
+    ("propeller.rotation", 9),
+    ("propeller.translation", 3),
+    ("propeller.power", 3),
+    ("propeller.torque_ratio", 1),
+    ("collision_points", 3 * N_COLLISION_POINTS),
+]
+
+
+def joint_fields(prefix: str) -> list[tuple[str, int]]:
+    sizes = [("rotation", 9), ("translation", 3), ("axis", 3), ("inertia", 10), ("friction", 1),
+             ("copper_loss", 1)]  # fmt: skip
+    return [(f"{prefix}.{name}", n) for name, n in sizes]
+
+
+def aero_frame_fields(prefix: str) -> list[tuple[str, int]]:
+    sizes = [("rotation", 9), ("translation", 3), ("area", 1), ("chord", 1), ("span", 1)]
+    return [(f"{prefix}.{name}", n) for name, n in sizes]
+
+
 def _fields(joints_per_wing: int) -> list[tuple[str, int]]:
     """(name, size) of every parameter block, in order."""
-    f: list[tuple[str, int]] = [
-        ("gravity", 1),
-        ("wind", 3),
-        ("air_density", 1),
-        ("air_viscosity", 1),
-        ("power_smoothing", 1),
-        ("base.inertia", 10),
-    ]
+    f = list(COMMON_FIELDS)
     for side in ("right", "left"):
         for j in range(joints_per_wing):
-            p = f"{side}.joint{j}"
-            f += [
-                (p + ".rotation", 9),
-                (p + ".translation", 3),
-                (p + ".axis", 3),
-                (p + ".inertia", 10),
-                (p + ".friction", 1),
-                (p + ".copper_loss", 1),
-            ]
+            f += joint_fields(f"{side}.joint{j}")
     for b in range(N_AERO_BODIES):
-        p = f"aero{b}"
-        f += [
-            (p + ".rotation", 9),
-            (p + ".translation", 3),
-            (p + ".area", 1),
-            (p + ".chord", 1),
-            (p + ".span", 1),
-            (p + ".coefficients", 6 * N_BASIS),
-        ]
-    f += [
-        ("propeller.rotation", 9),
-        ("propeller.translation", 3),
-        ("propeller.power", 3),
-        ("propeller.torque_ratio", 1),
-        ("collision_points", 3 * N_COLLISION_POINTS),
-    ]
-    return f
+        f += [*aero_frame_fields(f"aero{b}"), (f"aero{b}.coefficients", 6 * N_BASIS)]
+    return f + PROPELLER_FIELDS
 
 
 class ParameterLayout:
