@@ -42,6 +42,7 @@ from .parameters import (
     N_COLLISION_POINTS,
     PROPELLER_FIELDS,
     Environment,
+    ParameterLayout,
     _inertia_entries,
     _placement_entries,
     aero_frame_fields,
@@ -112,25 +113,13 @@ def _fields() -> list[tuple[str, int]]:
     return f + PROPELLER_FIELDS
 
 
-class FixedWingLayout:
+class FixedWingLayout(ParameterLayout):
     """Offsets of the named blocks of the fixed-wing parameter vector."""
 
     kind = KIND
 
     def __init__(self) -> None:
-        self.offsets: dict[str, tuple[int, int]] = {}
-        k = 0
-        for name, size in _fields():
-            self.offsets[name] = (k, size)
-            k += size
-        self.size = k
-
-    def get(self, vector, name: str):
-        k, n = self.offsets[name]
-        return vector[k : k + n]
-
-    def names(self) -> list[str]:
-        return list(self.offsets)
+        self._set_fields(_fields())
 
 
 def pack_fixed_wing(desc: FixedWingDescription, environment: Environment | None = None):

@@ -77,9 +77,12 @@ class ParameterLayout:
         if joints_per_wing not in (0, 1, 2, 3):
             raise ValueError(f"joints_per_wing must be 0, 1, 2 or 3, got {joints_per_wing!r}")
         self.joints_per_wing = joints_per_wing
+        self._set_fields(_fields(joints_per_wing))
+
+    def _set_fields(self, fields: list[tuple[str, int]]) -> None:
         self.offsets: dict[str, tuple[int, int]] = {}
         k = 0
-        for name, size in _fields(joints_per_wing):
+        for name, size in fields:
             self.offsets[name] = (k, size)
             k += size
         self.size = k
