@@ -30,11 +30,41 @@ def _load_design(text: str):
     return design_from_yaml(path)
 
 
+def _with_aero(design, args):
+    """The design with the aerodynamic model files given on the command line, if any."""
+    import dataclasses
+
+    from .design import AeroModels
+
+    fuselage, wing = getattr(args, "fuselage_aero", None), getattr(args, "wing_aero", None)
+    if fuselage is None and wing is None:
+        return design
+    if getattr(design, "kind", "morphing") == "fixed_wing":
+        raise ValueError("--fuselage-aero/--wing-aero apply to morphing-wing designs, not fixed-wing")
+    for flag, text in (("--fuselage-aero", fuselage), ("--wing-aero", wing)):
+        if text is not None and not Path(text).is_file():
+            raise ValueError(f"{flag} {text}: no such model file (write one with morphdrone aero fit)")
+    models = AeroModels(
+        fuselage=str(Path(fuselage).resolve()) if fuselage else design.aero_models.fuselage,
+        wing=str(Path(wing).resolve()) if wing else design.aero_models.wing,
+    )
+    return dataclasses.replace(design, aero_models=models)
+
+
+def _add_aero_flags(parser) -> None:
+    parser.add_argument("--fuselage-aero", metavar="MODEL", default=None,
+                        help="fuselage aerodynamic model YAML (from morphdrone aero fit) instead "
+                             "of the design's")  # fmt: skip
+    parser.add_argument("--wing-aero", metavar="MODEL", default=None,
+                        help="wing aerodynamic model YAML for both wings instead of the "
+                             "design's")  # fmt: skip
+
+
 def _fly(args) -> int:
     from .scenarios import load_scenario
     from .solver import SolveOptions, solve
 
-    design = _load_design(args.design)
+    design = _with_aero(_load_design(args.design), args)
     scenario = load_scenario(args.scenario)
     options = SolveOptions(max_iterations=args.max_iterations, max_cpu_time=args.max_cpu_time,
                            print_level=args.print_level)  # fmt: skip
@@ -70,7 +100,7 @@ def _validate(args) -> int:
         raise ValueError(f"--limit must be >= 1, got {args.limit}")
     designs = {}
     for text in args.designs:
-        d = _load_design(text)
+        d = _with_aero(_load_design(text), args)
         designs.setdefault(d.design_id(), d)  # the same drone twice is one set of tasks
     names = args.scenarios if args.scenarios else validation_sweep(args.sweep or "paper")
     scenarios = [load_scenario(n) for n in names]  # every name checked before any solve
@@ -145,6 +175,7 @@ def build_parser() -> argparse.ArgumentParser:
     fly.add_argument("--max-cpu-time", type=float, default=60.0, help="seconds per attempt")
     fly.add_argument("--print-level", type=int, default=0, help="Ipopt's print level (0-12)")
     fly.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    _add_aero_flags(fly)
     fly.set_defaults(func=_fly)
     val = sub.add_parser("validate", help="fly designs across the validation scenarios (a sweep)")
     val.add_argument("designs", nargs="+", metavar="DESIGN",
@@ -179,6 +210,7 @@ def build_parser() -> argparse.ArgumentParser:
     val.add_argument("--no-trajectories", action="store_true",
                      help="store figures only, no trajectory files")  # fmt: skip
     val.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _add_aero_flags(val)
     val.set_defaults(func=_validate)
     rep = sub.add_parser("report", help="write a self-contained HTML report of a run folder")
     rep.add_argument("run_dir", help="a folder written by `fly` or `validate`")

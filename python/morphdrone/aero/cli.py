@@ -38,8 +38,22 @@ def _fit(args) -> int:
     if args.terms:
         terms = [t.strip() for t in Path(args.terms).read_text().splitlines() if t.strip()]
     try:
+        database = args.database
+        if args.convention == "paper":
+            import pandas as pd
+
+            from morphdrone.aero.conventions import from_paper
+
+            columns = pd.read_csv(args.database, nrows=0).columns
+            missing = {"alpha_deg", "beta_deg", "reynolds"} - set(columns)
+            if missing:
+                raise ValueError(
+                    f"{args.database}: --convention paper needs columns alpha_deg, beta_deg, "
+                    f"reynolds, CD, CL, CY, Cl, Cm, Cn; missing {', '.join(sorted(missing))}"
+                )
+            database = from_paper(pd.read_csv(args.database))
         model = fit_database(
-            args.database,
+            database,
             body=args.body,
             aspect_ratio=args.aspect_ratio,
             terms=terms,
@@ -92,6 +106,13 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     f.add_argument("--aspect-ratio", type=float, default=None)
     f.add_argument("--lasso-alpha", type=float, default=None)
     f.add_argument("--no-refit", action="store_true", help="pure Lasso (no least-squares refit)")
+    f.add_argument(
+        "--convention",
+        choices=("ours", "paper"),
+        default="ours",
+        help="axes and signs of the CSV: ours (FRD, alpha/beta columns) or the paper's published "
+        "tables (alpha_deg/beta_deg columns, converted by morphdrone.aero.conventions.from_paper)",
+    )
     f.add_argument(
         "--terms",
         type=Path,
