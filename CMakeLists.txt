@@ -19,6 +19,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(LAPACK REQUIRED)
+include(cmake/IpoptPluginHeaders.cmake)
 
 # ---------------------------------------------------------------- generated model (build step)
 # joints per wing of the morphing variants, and "fw" the fixed-wing variant (model/fixed_wing.py)
@@ -57,6 +58,15 @@ add_library(morphdrone_core STATIC
   cpp/src/model_file.cpp
   cpp/src/problem.cpp
   cpp/src/solve.cpp)
+if(MORPHDRONE_IPOPT_PLUGIN_INCLUDE_DIRS)
+  target_sources(morphdrone_core PRIVATE cpp/src/ldl_solver.cpp)
+  # after Ipopt's installed headers, which take precedence where both have a file
+  set_source_files_properties(cpp/src/ldl_solver.cpp PROPERTIES
+    INCLUDE_DIRECTORIES "${IPOPT_INCLUDE_DIRS};${MORPHDRONE_IPOPT_PLUGIN_INCLUDE_DIRS}"
+    COMPILE_OPTIONS "-Wno-unused-parameter")  # Ipopt's headers
+else()
+  target_sources(morphdrone_core PRIVATE cpp/src/ldl_solver_unavailable.cpp)
+endif()
 add_library(morphdrone::core ALIAS morphdrone_core)
 target_include_directories(morphdrone_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include> $<INSTALL_INTERFACE:include>)

@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "ipopt_ldl.hpp"
 #include "transcription.hpp"
 
 namespace morphdrone {
@@ -721,6 +722,10 @@ void validate(const Model& model, const Scenario& sc, const Limits& limits) {
 Trajectory solve(const Model& model, const Scenario& scenario, const Limits& limits,
                  const SolveOptions& options, const Trajectory* warm_start) {
   validate(model, scenario, limits);
+  if (options.linear_solver == "ldl" && !ldl_solver_available())
+    throw std::invalid_argument(
+        "SolveOptions.linear_solver = \"ldl\": this build has no LDL^T solver (Ipopt's plug-in "
+        "headers were missing when it was built); use \"auto\" or \"mumps\"");
   const auto t0 = std::chrono::steady_clock::now();
   Transcription t(model, scenario, limits, options);
   std::vector<double> start;
@@ -786,7 +791,11 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     o.SetNumericValue("acceptable_tol", options.acceptable_tolerance);
     o.SetIntegerValue("max_iter", options.max_iterations);
     o.SetNumericValue("max_cpu_time", options.max_cpu_time);
-    o.SetStringValue("linear_solver", options.linear_solver);
+    const bool ldl = options.linear_solver == "ldl" ||
+                     (options.linear_solver == "auto" && ldl_solver_available());
+    if (!ldl)
+      o.SetStringValue("linear_solver",
+                       options.linear_solver == "auto" ? "mumps" : options.linear_solver);
     o.SetIntegerValue("print_level", options.print_level);
     o.SetStringValue("sb", "yes");  // no banner
     o.SetStringValue("mu_strategy", attempt == 0 ? "adaptive" : "monotone");
@@ -842,7 +851,9 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
       o.SetNumericValue("warm_start_mult_bound_push", 1e-6);
       o.SetNumericValue("warm_start_slack_bound_push", 1e-6);
     }
-    Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
+    Ipopt::ApplicationReturnStatus status =
+        ldl ? optimize_with_ldl(*app, nlp, t.n_equalities(), t.n_constraints() - t.n_equalities())
+            : app->OptimizeTNLP(nlp);
     result.attempts = attempt + 1;
     result.function_time += nlp->eval_seconds_;
     result.status = static_cast<int>(status);

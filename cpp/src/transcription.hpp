@@ -20,6 +20,12 @@ class Transcription {
 
   int n_variables() const { return n_var_; }
   int n_constraints() const { return static_cast<int>(g_lower_.size()); }
+  // constraints with equal bounds, which Ipopt treats as equalities
+  int n_equalities() const {
+    int n = 0;
+    for (size_t i = 0; i < g_lower_.size(); ++i) n += g_lower_[i] == g_upper_[i];
+    return n;
+  }
   int knots() const { return N_; }
   int nx() const { return nx_; }
   int n_segments() const { return static_cast<int>(segment_knots_.size()); }

@@ -31,7 +31,8 @@ class SolveOptions:
     acceptable_tolerance: float = 1e-4
     max_iterations: int = 500
     max_cpu_time: float = 60.0
-    linear_solver: str = "mumps"
+    # "auto": our LDL^T ("ldl") when the build has it, else Ipopt's MUMPS
+    linear_solver: str = "auto"
     print_level: int = 0
     retry: bool = True
     # stop an attempt after this many iterations in a row in Ipopt's restoration phase (0: none)
@@ -64,11 +65,20 @@ class SolveOptions:
             )
         if self.time_step_min >= self.time_step_max:
             raise ValueError("SolveOptions.time_step_min must be below time_step_max")
-        if self.linear_solver not in ("mumps", "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso"):
+        solvers = ("auto", "ldl", "mumps", "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso")
+        if self.linear_solver not in solvers:
             raise ValueError(
-                f"SolveOptions.linear_solver = {self.linear_solver!r}: allowed are mumps (Debian's "
-                "Ipopt) or an HSL/Pardiso solver your Ipopt was built with"
+                f"SolveOptions.linear_solver = {self.linear_solver!r}: allowed are auto, ldl "
+                "(ours), mumps (Debian's Ipopt) or an HSL/Pardiso solver your Ipopt was built with"
             )
+        if self.linear_solver == "ldl":
+            from . import _core
+
+            if not _core.ldl_solver_available():
+                raise ValueError(
+                    "SolveOptions.linear_solver = 'ldl': this build has no LDL^T solver (Ipopt's "
+                    "plug-in headers were missing at build time); use 'auto' or 'mumps'"
+                )
 
 
 _ARRAYS = (

@@ -1,5 +1,11 @@
 find_package(GTest REQUIRED)
 add_executable(morphdrone_tests test_generated.cpp test_problem.cpp test_fixed_wing.cpp)
-target_link_libraries(morphdrone_tests PRIVATE morphdrone_core GTest::gtest GTest::gtest_main)
+if(MORPHDRONE_IPOPT_PLUGIN_INCLUDE_DIRS)
+  target_sources(morphdrone_tests PRIVATE test_ldl_solver.cpp)
+  set_source_files_properties(test_ldl_solver.cpp PROPERTIES INCLUDE_DIRECTORIES
+    "${PROJECT_SOURCE_DIR}/cpp/src;${IPOPT_INCLUDE_DIRS};${MORPHDRONE_IPOPT_PLUGIN_INCLUDE_DIRS}"
+    COMPILE_OPTIONS "-Wno-unused-parameter")
+endif()
+target_link_libraries(morphdrone_tests PRIVATE morphdrone_core PkgConfig::IPOPT GTest::gtest GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(morphdrone_tests)

@@ -191,3 +191,26 @@ def test_published_opt1_flies_the_slalom_around_its_obstacles(reference_dir):
     # checkpoints: through the first gate's box, and the final velocity target
     assert np.all(np.abs(tr.position[:, 30] - [20, 6, 0]) <= 4 + 1e-6)
     assert np.all(np.abs(tr.velocity[:, 90] - [10, 0, 0]) <= 0.1 + 1e-6)
+
+
+@pytest.mark.parametrize("linear_solver", ["ldl", "mumps"])
+def test_linear_solvers_agree(solved, linear_solver):
+    """Our LDL^T and Ipopt's MUMPS reach the same optimum (the default, auto, is ldl)."""
+    from morphdrone import _core
+
+    if linear_solver == "ldl" and not _core.ldl_solver_available():
+        pytest.skip("this build has no LDL^T solver (Ipopt's plug-in headers were missing)")
+    design, reference = solved
+    tr = solve(design, MISSION, SolveOptions(linear_solver=linear_solver, max_cpu_time=60))
+    assert tr.status_text == "Solve_Succeeded"
+    assert tr.mission_time == pytest.approx(reference.mission_time, rel=1e-4)
+    assert tr.energy == pytest.approx(reference.energy, rel=1e-4)
+
+
+def test_default_linear_solver_is_ours_when_built():
+    from morphdrone import _core
+
+    assert SolveOptions().linear_solver == "auto"
+    assert _core.SolveOptions().linear_solver == "auto"
+    # the build scripts fetch Ipopt's plug-in headers, so a normal install has the LDL^T solver
+    assert _core.ldl_solver_available()

@@ -79,7 +79,9 @@ struct SolveOptions {
   double acceptable_tolerance = 1e-4;
   int max_iterations = 500;
   double max_cpu_time = 60.0;  // [s] per attempt
-  std::string linear_solver = "mumps";
+  // "auto": our LDL^T ("ldl", cpp/src/ldl_solver.hpp) when the build has it, else "mumps";
+  // or any linear solver of Ipopt's ("mumps", HSL's "ma27", "ma57", ... where installed)
+  std::string linear_solver = "auto";
   int print_level = 0;
   bool retry = true;  // a second attempt with another barrier strategy after a failure
   // Stop an attempt after this many consecutive iterations in Ipopt's restoration phase (0: no
@@ -124,6 +126,10 @@ struct Trajectory {
 // Throws std::invalid_argument, naming the field, for a scenario or limits that cannot be solved
 // (NaN, knots out of range, a start inside an obstacle, ...).
 void validate(const Model& model, const Scenario& scenario, const Limits& limits);
+
+// Whether this build has the LDL^T linear solver (SolveOptions::linear_solver = "ldl"; it needs
+// Ipopt's plug-in headers at build time, cmake/IpoptPluginHeaders.cmake).
+bool ldl_solver_available();
 
 // One trajectory optimisation. Never throws for a solver failure: the result says so.
 Trajectory solve(const Model& model, const Scenario& scenario, const Limits& limits,

@@ -1,0 +1,117 @@
+#include "ldl_solver.hpp"
+
+#include <algorithm>
+
+#include "IpAlgBuilder.hpp"
+#include "IpStdAugSystemSolver.hpp"
+#include "IpTNLPAdapter.hpp"
+#include "IpTSymLinearSolver.hpp"
+#include "ipopt_ldl.hpp"
+
+namespace morphdrone {
+
+namespace {
+// Static regularisation of the multiplier rows: a multiplier row eliminated before its variables
+// gets this as its pivot, and Ipopt's iterative refinement removes its effect on the step. On
+// bench/bench_options.py (56 solves) 1e-10 needed fewer iterations than 1e-8 (the value of OSQP
+// and Clarabel for convex problems): median / p90 42 / 167 against 46 / 380, with MUMPS 46 / 155.
+constexpr double kRegularization = 1e-10;
+}  // namespace
+
+LdlSolver::LdlSolver(int n_equalities, int n_inequalities)
+    : n_equalities_(n_equalities), n_inequalities_(n_inequalities) {}
+
+bool LdlSolver::InitializeImpl(const Ipopt::OptionsList&, const std::string&) { return true; }
+
+Ipopt::ESymSolverStatus LdlSolver::InitializeStructure(Ipopt::Index dim, Ipopt::Index nonzeros,
+                                                       const Ipopt::Index* ia,
+                                                       const Ipopt::Index* ja) {
+  // The augmented system is [x, s, c, d] with dim = n_x + m_d + m_c + m_d.
+  const int n_x = dim - n_equalities_ - 2 * n_inequalities_;
+  if (n_x <= 0) return Ipopt::SYMSOLVER_FATAL_ERROR;
+  dim_ = dim;
+  first_multiplier_row_ = n_x + n_inequalities_;
+  // Ipopt's CSR of the upper triangle, row by row, is our lower triangle column by column; add
+  // the diagonal wherever Ipopt leaves it out so every row can be regularised.
+  std::vector<Eigen::Triplet<double>> pattern;
+  pattern.reserve(nonzeros + dim);
+  std::vector<char> has_diagonal(dim, 0);
+  for (int r = 0; r < dim; ++r)
+    for (int k = ia[r]; k < ia[r + 1]; ++k) {
+      if (ja[k] < r) return Ipopt::SYMSOLVER_FATAL_ERROR;  // not the format we asked for
+      pattern.emplace_back(ja[k], r, 1.0);
+      if (ja[k] == r) has_diagonal[r] = 1;
+    }
+  for (int r = 0; r < dim; ++r)
+    if (!has_diagonal[r]) pattern.emplace_back(r, r, 1.0);
+  matrix_.resize(dim, dim);
+  matrix_.setFromTriplets(pattern.begin(), pattern.end());
+  matrix_.makeCompressed();
+  // where each of Ipopt's entries lands (duplicates were summed by Ipopt's converter)
+  position_.assign(nonzeros, -1);
+  diagonal_.assign(dim, -1);
+  const int* outer = matrix_.outerIndexPtr();
+  const int* inner = matrix_.innerIndexPtr();
+  for (int c = 0; c < dim; ++c) {
+    for (int k = ia[c]; k < ia[c + 1]; ++k)
+      position_[k] = static_cast<int>(std::lower_bound(inner + outer[c], inner + outer[c + 1], ja[k]) - inner);
+    for (int q = outer[c]; q < outer[c + 1]; ++q)
+      if (inner[q] == c) diagonal_[c] = q;
+  }
+  values_.assign(nonzeros, 0.0);
+  ldl_.analyzePattern(matrix_);
+  factor_ok_ = false;
+  return ldl_.info() == Eigen::Success ? Ipopt::SYMSOLVER_SUCCESS : Ipopt::SYMSOLVER_FATAL_ERROR;
+}
+
+Ipopt::ESymSolverStatus LdlSolver::factorize() {
+  double* a = matrix_.valuePtr();
+  std::fill(a, a + matrix_.nonZeros(), 0.0);
+  for (size_t k = 0; k < position_.size(); ++k) a[position_[k]] += values_[k];
+  for (int r = first_multiplier_row_; r < dim_; ++r) a[diagonal_[r]] -= kRegularization;
+  ldl_.factorize(matrix_);  // fails on an exactly zero pivot
+  factor_ok_ = false;
+  if (ldl_.info() != Eigen::Success) return Ipopt::SYMSOLVER_SINGULAR;
+  const Eigen::VectorXd& d = ldl_.vectorD();
+  if (!d.allFinite()) return Ipopt::SYMSOLVER_SINGULAR;
+  negative_pivots_ = static_cast<int>((d.array() < 0).count());
+  factor_ok_ = true;
+  return Ipopt::SYMSOLVER_SUCCESS;
+}
+
+Ipopt::ESymSolverStatus LdlSolver::MultiSolve(bool new_matrix, const Ipopt::Index*,
+                                              const Ipopt::Index*, Ipopt::Index nrhs,
+                                              double* rhs_vals, bool check_NegEVals,
+                                              Ipopt::Index numberOfNegEVals) {
+  if (new_matrix || !factor_ok_) {
+    const Ipopt::ESymSolverStatus status = factorize();
+    if (status != Ipopt::SYMSOLVER_SUCCESS) return status;
+  }
+  if (check_NegEVals && negative_pivots_ != numberOfNegEVals) return Ipopt::SYMSOLVER_WRONG_INERTIA;
+  for (int i = 0; i < nrhs; ++i) {
+    Eigen::Map<Eigen::VectorXd> b(rhs_vals + static_cast<size_t>(i) * dim_, dim_);
+    b = ldl_.solve(b);
+    if (!b.allFinite()) return Ipopt::SYMSOLVER_SINGULAR;
+  }
+  return Ipopt::SYMSOLVER_SUCCESS;
+}
+
+bool ldl_solver_available() { return true; }
+
+Ipopt::ApplicationReturnStatus optimize_with_ldl(Ipopt::IpoptApplication& app,
+                                                 const Ipopt::SmartPtr<Ipopt::TNLP>& nlp,
+                                                 int n_equalities, int n_inequalities) {
+  // what OptimizeTNLP does, with Ipopt's "custom" linear solver: our LDL^T behind Ipopt's own
+  // assembly of the augmented system (StdAugSystemSolver) and triplet-to-CSR conversion
+  Ipopt::SmartPtr<Ipopt::SparseSymLinearSolverInterface> ldl =
+      new LdlSolver(n_equalities, n_inequalities);
+  Ipopt::SmartPtr<Ipopt::SymLinearSolver> linear = new Ipopt::TSymLinearSolver(ldl, nullptr);
+  Ipopt::SmartPtr<Ipopt::AugSystemSolver> augmented = new Ipopt::StdAugSystemSolver(*linear);
+  Ipopt::SmartPtr<Ipopt::AlgorithmBuilder> builder = new Ipopt::AlgorithmBuilder(augmented);
+  app.Options()->SetStringValue("linear_solver", "custom");
+  Ipopt::SmartPtr<Ipopt::NLP> adapter =
+      new Ipopt::TNLPAdapter(Ipopt::GetRawPtr(nlp), Ipopt::ConstPtr(app.Jnlst()));
+  return app.OptimizeNLP(adapter, builder);
+}
+
+}  // namespace morphdrone
