@@ -40,10 +40,10 @@ def _with_aero(design, args):
     if fuselage is None and wing is None:
         return design
     if getattr(design, "kind", "morphing") == "fixed_wing":
-        raise ValueError("--fuselage-aero/--wing-aero apply to morphing-wing designs, not fixed-wing")
+        raise ValueError("--fuselage-aero/--wing-aero apply to morphing-wing designs only")
     for flag, text in (("--fuselage-aero", fuselage), ("--wing-aero", wing)):
         if text is not None and not Path(text).is_file():
-            raise ValueError(f"{flag} {text}: no such model file (write one with morphdrone aero fit)")
+            raise ValueError(f"{flag} {text}: no such model file (make one: morphdrone aero fit)")
     models = AeroModels(
         fuselage=str(Path(fuselage).resolve()) if fuselage else design.aero_models.fuselage,
         wing=str(Path(wing).resolve()) if wing else design.aero_models.wing,
