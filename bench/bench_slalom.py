@@ -9,6 +9,7 @@ mission time and energy, and the published code's figures measured on a machine 
 (METHOD.md §7).
 
     python bench/bench_slalom.py [--repeats 5] [--aero ours paper] [--designs opt1 twist ...]
+                                 [--linear-solvers ldl mumps]
 """
 
 from __future__ import annotations
@@ -33,7 +34,6 @@ EXAMPLES = {"twist": 1, "sweep_twist": 2, "dihedral_sweep_twist": 3}
 def paper_models(folder: Path) -> dict:
     """The paper's tables (../shared/reference/aero) fitted by our identification."""
     import pandas as pd
-
     from morphdrone.aero import fit_database
     from morphdrone.aero.conventions import from_paper
 
@@ -73,12 +73,15 @@ def main() -> None:
     parser.add_argument("--aero", nargs="*", default=["ours", "paper"])
     parser.add_argument("--designs", nargs="*", default=[*PUBLISHED, *EXAMPLES])
     parser.add_argument("--scenario", default="slalom:v=10,pitch=0")
+    parser.add_argument("--linear-solvers", nargs="*", default=["ldl"],
+                        help="linear solvers to compare (ldl: ours, mumps: Ipopt's)")  # fmt: skip
     args = parser.parse_args()
     tmp = tempfile.TemporaryDirectory()
     fitted = paper_models(Path(tmp.name)) if "paper" in args.aero and SHARED.exists() else {}
     print(f"scenario {args.scenario}, {args.repeats} solves each, medians")
-    print("design | joints/wing | aero | success | status | iterations | wall [s] | "
-          "in functions [s] | mission time [s] | energy [J] | published: wall, time, energy")  # fmt: skip
+    print("design | joints/wing | aero | linear solver | success | status | iterations | "
+          "wall [s] | in functions [s] | mission time [s] | energy [J] | "
+          "published: wall, time, energy")  # fmt: skip
     for name, design in designs(args.designs):
         for aero in args.aero:
             if aero == "paper":
@@ -90,16 +93,18 @@ def main() -> None:
                 design = dataclasses.replace(
                     design, aero_models=AeroModels(fuselage=str(fitted[("fuselage", None)]),
                                                    wing=str(wing)))  # fmt: skip
-            runs = [solve(design, args.scenario, SolveOptions()) for _ in range(args.repeats)]
-            last = runs[-1]
-            wall = statistics.median(r.solve_time for r in runs)
-            fun = statistics.median(r.function_time for r in runs)
-            pub = PUBLISHED.get(name)
-            pub_text = f"{pub[0]:.1f} s, {pub[1]:.2f} s, {pub[2]:.1f} J" if pub else "-"
-            print(f"{name} | {len(design.joints)} | {aero} | "
-                  f"{sum(r.success for r in runs)}/{len(runs)} | {last.status_text} | "
-                  f"{last.iterations} | {wall:.3f} | {fun:.3f} | {last.mission_time:.3f} | "
-                  f"{last.energy:.1f} | {pub_text}", flush=True)  # fmt: skip
+            for linear_solver in args.linear_solvers:
+                options = SolveOptions(linear_solver=linear_solver)
+                runs = [solve(design, args.scenario, options) for _ in range(args.repeats)]
+                last = runs[-1]
+                wall = statistics.median(r.solve_time for r in runs)
+                fun = statistics.median(r.function_time for r in runs)
+                pub = PUBLISHED.get(name)
+                pub_text = f"{pub[0]:.1f} s, {pub[1]:.2f} s, {pub[2]:.1f} J" if pub else "-"
+                print(f"{name} | {len(design.joints)} | {aero} | {linear_solver} | "
+                      f"{sum(r.success for r in runs)}/{len(runs)} | {last.status_text} | "
+                      f"{last.iterations} | {wall:.3f} | {fun:.3f} | {last.mission_time:.3f} | "
+                      f"{last.energy:.1f} | {pub_text}", flush=True)  # fmt: skip
 
 
 if __name__ == "__main__":
