@@ -63,8 +63,14 @@ Problem random_problem(int n, int mc, int md, double hessian_shift, unsigned see
   return {augmented(h, jc, jd, ds), mc, md};
 }
 
-void load(LdlSolver& solver, const Csr& csr) {
+// The structure, then the values, as TSymLinearSolver hands them over.
+bool prepare(LdlSolver& solver, const Csr& csr) {
+  const int dim = static_cast<int>(csr.ia.size()) - 1;
+  if (solver.InitializeStructure(dim, csr.ja.size(), csr.ia.data(), csr.ja.data()) !=
+      Ipopt::SYMSOLVER_SUCCESS)
+    return false;
   std::copy(csr.values.begin(), csr.values.end(), solver.GetValuesArrayPtr());
+  return true;
 }
 
 // Iterative refinement on the unregularised matrix, as Ipopt does after every solve: returns
@@ -86,9 +92,7 @@ TEST(LdlSolver, SolvesAugmentedSystemWithItsInertia) {
   const int dim = p.kkt.rows();
   const Csr csr = upper_csr(p.kkt, false);
   LdlSolver solver(p.mc, p.md);
-  ASSERT_EQ(solver.InitializeStructure(dim, csr.ja.size(), csr.ia.data(), csr.ja.data()),
-            Ipopt::SYMSOLVER_SUCCESS);
-  load(solver, csr);
+  ASSERT_TRUE(prepare(solver, csr));
   Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(dim, -1.0, 2.0);
   Eigen::VectorXd x = b;
   // a convex problem: one negative eigenvalue per multiplier row
@@ -109,9 +113,7 @@ TEST(LdlSolver, ReportsWrongInertiaOfANonConvexHessian) {
   const int dim = p.kkt.rows();
   const Csr csr = upper_csr(p.kkt, false);
   LdlSolver solver(p.mc, p.md);
-  ASSERT_EQ(solver.InitializeStructure(dim, csr.ja.size(), csr.ia.data(), csr.ja.data()),
-            Ipopt::SYMSOLVER_SUCCESS);
-  load(solver, csr);
+  ASSERT_TRUE(prepare(solver, csr));
   Eigen::VectorXd x = Eigen::VectorXd::Ones(dim);
   EXPECT_EQ(solver.MultiSolve(true, csr.ia.data(), csr.ja.data(), 1, x.data(), true, p.mc + p.md),
             Ipopt::SYMSOLVER_WRONG_INERTIA);
@@ -128,8 +130,7 @@ TEST(LdlSolver, NewValuesOnTheSamePatternAndSeveralRightHandSides) {
   Eigen::MatrixXd pattern = p.kkt.cwiseAbs() + q.kkt.cwiseAbs();
   Csr csr = upper_csr(pattern, true);
   LdlSolver solver(p.mc, p.md);
-  ASSERT_EQ(solver.InitializeStructure(dim, csr.ja.size(), csr.ia.data(), csr.ja.data()),
-            Ipopt::SYMSOLVER_SUCCESS);
+  ASSERT_TRUE(prepare(solver, csr));
   for (const Problem* m : {&p, &q}) {
     for (int r = 0; r < dim; ++r)
       for (int k = csr.ia[r]; k < csr.ia[r + 1]; ++k) solver.GetValuesArrayPtr()[k] = m->kkt(r, csr.ja[k]);
@@ -151,9 +152,7 @@ TEST(LdlSolver, ZeroRowIsSingular) {
   p.kkt.col(0).setZero();
   const Csr csr = upper_csr(p.kkt, false);
   LdlSolver solver(p.mc, p.md);
-  ASSERT_EQ(solver.InitializeStructure(dim, csr.ja.size(), csr.ia.data(), csr.ja.data()),
-            Ipopt::SYMSOLVER_SUCCESS);
-  load(solver, csr);
+  ASSERT_TRUE(prepare(solver, csr));
   Eigen::VectorXd x = Eigen::VectorXd::Ones(dim);
   EXPECT_EQ(solver.MultiSolve(true, csr.ia.data(), csr.ja.data(), 1, x.data(), false, 0),
             Ipopt::SYMSOLVER_SINGULAR);
