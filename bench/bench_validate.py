@@ -60,6 +60,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--deadline", type=float, help="stop after this many seconds, report partial")
     ap.add_argument("--time-step-max", type=float, default=0.1,
                     help="upper bound of the time steps [s] (default: the paper's)")  # fmt: skip
+    ap.add_argument("--linear-solver", default="auto",
+                    help="auto (ours when built), ldl or mumps")  # fmt: skip
     ap.add_argument("--json", action="store_true", help="print the figures as JSON")
     args = ap.parse_args(argv)
 
@@ -78,7 +80,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.deadline:
         signal.setitimer(signal.ITIMER_REAL, args.deadline)
     unfinished: list[str] = []
-    solve = {"max_cpu_time": args.max_cpu_time, "time_step_max": args.time_step_max}
+    solve = {"max_cpu_time": args.max_cpu_time, "time_step_max": args.time_step_max,
+             "linear_solver": args.linear_solver}  # fmt: skip
     with tempfile.TemporaryDirectory(prefix="bench-validate-") as tmp:
         out = Path(args.out) if args.out else Path(tmp)
         if (out / v.STORE_NAME).exists():
