@@ -21,10 +21,10 @@ def test_ratios_on_the_missions_both_solved(tmp_path):
     (tmp_path / "a").mkdir()
     (tmp_path / "b").mkdir()
     none = (False, None, None)
-    a = _run(tmp_path / "a", "morph",
-             {"m1": (True, 50.0, 5.0), "m2": (True, 90.0, 6.0), "m3": none, "m4": (True, 1, 1)})  # fmt: skip
-    b = _run(tmp_path / "b", "bix3",
-             {"m1": (True, 100.0, 4.0), "m2": (True, 60.0, 6.0), "m3": (True, 70, 7), "m4": none})  # fmt: skip
+    morph = {"m1": (True, 50.0, 5.0), "m2": (True, 90.0, 6.0), "m3": none, "m4": (True, 1, 1)}
+    bix3 = {"m1": (True, 100.0, 4.0), "m2": (True, 60.0, 6.0), "m3": (True, 70, 7), "m4": none}
+    a = _run(tmp_path / "a", "morph", morph)
+    b = _run(tmp_path / "b", "bix3", bix3)
     c = compare(a, b)
     assert (c.design_a, c.design_b, c.missions, c.only_a, c.only_b) == ("morph", "bix3", 2, 1, 1)
     np.testing.assert_allclose(sorted(c.energy_ratio), [-0.5, 0.5])
