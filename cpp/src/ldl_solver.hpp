@@ -2,9 +2,9 @@
 // SparseSymLinearSolverInterface (linear_solver = "ldl" in SolveOptions).
 //
 // Why: with MUMPS two thirds of a slalom solve went into the linear solver (~17 ms per iteration
-// for a 12k-row KKT whose factor has only ~170k nonzeros: MUMPS' multifrontal bookkeeping costs
+// for a 12k-row KKT whose factor has only ~160k nonzeros: MUMPS' multifrontal bookkeeping costs
 // more than the arithmetic). A simplicial LDL^T (Eigen) with the fill-reducing ordering computed
-// once factors the same matrix in ~2 ms.
+// once factors the same matrix in ~3 ms (measured with other jobs on the machine).
 //
 // It does not pivot, so it relies on the block layout Ipopt's StdAugSystemSolver assembles,
 // [x, s, c, d] (primal variables, slacks, equality and inequality multipliers): the multiplier
