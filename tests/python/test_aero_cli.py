@@ -52,3 +52,32 @@ def test_bad_input_exit_code_2(tmp_path, capsys):
     assert len(err) == 1 and "rows 6" in err[0]
     assert main(["aero", "plot", str(tmp_path / "none.yaml"), "-o", str(tmp_path / "f.png")]) == 2
     assert main(["aero", "build", "--aspect-ratio", "7", "-o", str(tmp_path)]) == 2
+
+
+def test_fit_the_papers_table_and_fly_with_it(tmp_path, reference_dir, capsys):
+    """`aero fit --convention paper` reads a published table; `fly --wing-aero` uses the model."""
+    import json
+
+    from morphdrone.cli import main as morphdrone
+
+    csv = reference_dir / "aero" / "wing_naca0009_ar4.5.csv"
+    wing = tmp_path / "wing.yaml"
+    assert main(["aero", "fit", str(csv), "--convention", "paper", "--body", "wing",
+                 "--aspect-ratio", "4.5", "-o", str(wing)]) == 0  # fmt: skip
+    assert load_model(wing).body == "wing"
+    # our convention's reader refuses the paper's columns; the paper's reader ours
+    assert main(["aero", "fit", str(csv), "-o", str(tmp_path / "x.yaml")]) == 2
+    ours = tmp_path / "db.csv"
+    pd.DataFrame({"alpha": [0.0], "beta": [0.0]}).to_csv(ours, index=False)
+    assert main(["aero", "fit", str(ours), "--convention", "paper", "-o", str(wing)]) == 2
+    assert "alpha_deg" in capsys.readouterr().err
+    out = tmp_path / "fly"
+    rc = morphdrone(["fly", "twist", "validation:d=30,gamma=10,r=0,v=10,pitch=0", "--no-plots",
+                     "--wing-aero", str(wing), "--out", str(out)])  # fmt: skip
+    assert rc == 0
+    design = (out / "design.yaml").read_text()
+    assert str(wing.resolve()) in design
+    assert json.loads(capsys.readouterr().out)["success"]
+    assert morphdrone(["fly", "twist", "slalom", "--wing-aero", str(tmp_path / "no.yaml")]) == 2
+    assert morphdrone(["fly", "bix3", "slalom", "--wing-aero", str(wing)]) == 2
+    assert "morphing-wing designs only" in capsys.readouterr().err
