@@ -726,6 +726,11 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     throw std::invalid_argument(
         "SolveOptions.linear_solver = \"ldl\": this build has no LDL^T solver (Ipopt's plug-in "
         "headers were missing when it was built); use \"auto\" or \"mumps\"");
+  // "auto" is ours when built, else MUMPS; any other name is one of Ipopt's linear solvers
+  const bool ldl = options.linear_solver == "ldl" ||
+                   (options.linear_solver == "auto" && ldl_solver_available());
+  const std::string ipopt_linear_solver =
+      options.linear_solver == "auto" ? "mumps" : options.linear_solver;
   const auto t0 = std::chrono::steady_clock::now();
   Transcription t(model, scenario, limits, options);
   std::vector<double> start;
@@ -791,11 +796,7 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     o.SetNumericValue("acceptable_tol", options.acceptable_tolerance);
     o.SetIntegerValue("max_iter", options.max_iterations);
     o.SetNumericValue("max_cpu_time", options.max_cpu_time);
-    const bool ldl = options.linear_solver == "ldl" ||
-                     (options.linear_solver == "auto" && ldl_solver_available());
-    if (!ldl)
-      o.SetStringValue("linear_solver",
-                       options.linear_solver == "auto" ? "mumps" : options.linear_solver);
+    if (!ldl) o.SetStringValue("linear_solver", ipopt_linear_solver);
     o.SetIntegerValue("print_level", options.print_level);
     o.SetStringValue("sb", "yes");  // no banner
     o.SetStringValue("mu_strategy", attempt == 0 ? "adaptive" : "monotone");

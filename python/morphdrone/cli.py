@@ -36,7 +36,7 @@ def _with_aero(design, args):
 
     from .design import AeroModels
 
-    fuselage, wing = getattr(args, "fuselage_aero", None), getattr(args, "wing_aero", None)
+    fuselage, wing = args.fuselage_aero, args.wing_aero
     if fuselage is None and wing is None:
         return design
     if getattr(design, "kind", "morphing") == "fixed_wing":

@@ -44,7 +44,8 @@ class PairedComparison:
         )
 
 
-def _solved(store: ResultStore) -> tuple[str, dict[str, tuple[float, float]], set[str]]:
+def _solved(store: ResultStore) -> tuple[str, dict[str, tuple[float, float]]]:
+    """The run's design name and (energy, mission time) of each mission it solved."""
     rows = store.results()
     designs = {r["design_id"] for r in rows}
     if len(designs) != 1:
@@ -54,12 +55,12 @@ def _solved(store: ResultStore) -> tuple[str, dict[str, tuple[float, float]], se
     names = [r.get("extra", {}).get("design_name") for r in rows]
     name = next((n for n in names if n), design_id)
     solved = {r["scenario_name"]: (r["energy"], r["mission_time"]) for r in rows if r["success"]}
-    return name, solved, {r["scenario_name"] for r in rows}
+    return name, solved
 
 
 def compare(store_a: ResultStore, store_b: ResultStore) -> PairedComparison:
-    name_a, a, _ = _solved(store_a)
-    name_b, b, _ = _solved(store_b)
+    name_a, a = _solved(store_a)
+    name_b, b = _solved(store_b)
     common = sorted(set(a) & set(b))
     if not common:
         raise ValueError("no mission was solved by both designs")
