@@ -154,6 +154,33 @@ def _list(args) -> int:
     return 0
 
 
+def _trim(args) -> int:
+    import numpy as np
+
+    from .trim import flight_envelope
+
+    design = _with_aero(_load_design(args.design), args)
+    if args.speeds:
+        speeds = args.speeds
+        if any(not (np.isfinite(v) and v > 0) for v in speeds):
+            raise ValueError(f"--speeds must be numbers > 0 [m/s], got {speeds}")
+    else:
+        speeds = None
+    env = flight_envelope(design, speeds=speeds)
+    print("speed_m_s,trims,pitch_deg,thrust_N,joint_positions_deg,alpha_deg,limiting")
+    for t in env.trims:
+        joints = " ".join(f"{v:.2f}" for v in np.degrees(t.joint_positions))
+        alpha = " ".join(f"{v:.2f}" for v in t.angles_of_attack)
+        print(f"{t.speed:g},{'yes' if t.feasible else 'no'},{t.pitch:.2f},{t.thrust:.3f},"
+              f"{joints},{alpha},{t.limiting}")  # fmt: skip
+    if env.feasible:
+        print(f"{design.name}: level flight at {min(env.speeds):g}-{max(env.speeds):g} m/s",
+              file=sys.stderr)  # fmt: skip
+    else:
+        print(f"{design.name}: {env.reason()}", file=sys.stderr)
+    return 0 if env.feasible else 1
+
+
 def _export_model(args) -> int:
     from .model.export import export_model
 
@@ -222,6 +249,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     rep.add_argument("--design", help="design name or id of that mission (validate folders)")
     rep.set_defaults(func=_report)
+    trim = sub.add_parser(
+        "trim",
+        help="steady level flight of a design at each speed (CSV on stdout; exit 1 if none)",
+    )
+    trim.add_argument("design", help="design YAML, a published-family URDF, or a shipped example")
+    trim.add_argument("--speeds", type=float, nargs="+", metavar="M_S",
+                      help="ground speeds [m/s] (default 4 m/s to the limit by 1 m/s)")  # fmt: skip
+    _add_aero_flags(trim)
+    trim.set_defaults(func=_trim)
     exp = sub.add_parser("export-model", help="write a design's model file for the C++ API")
     exp.add_argument("design", help="design YAML, a published-family URDF, or a shipped example")
     exp.add_argument("-o", "--output", required=True, help="model file to write")

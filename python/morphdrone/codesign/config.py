@@ -10,6 +10,8 @@
     warm_start: true            # start a child's solve from a parent's trajectory
     screening: false            # true: fly the first scenario first; a design that fails it is
                                 # not flown through the others, which count as failed
+    precheck: false             # true: a design that cannot fly level at any speed (trim) is
+                                # judged failed without trajectory optimisation
     initial_designs: [twist]    # built-in names or design YAML files in generation 0 (the rest
                                 # random); each must lie in the design space
     failure_value: 1.0e6        # energy and time of a failed scenario
@@ -48,6 +50,7 @@ _KEYS = {
     "solver",
     "warm_start",
     "screening",
+    "precheck",
     "initial_designs",
     "failure_value",
     "evaluator",
@@ -89,6 +92,7 @@ class RunConfig:
     solver: dict[str, Any] = field(default_factory=dict)
     warm_start: bool = True
     screening: bool = False
+    precheck: bool = False
     initial_designs: tuple[str, ...] = ()
     failure_value: float = 1.0e6
     evaluator: str = "solver"
@@ -113,6 +117,8 @@ class RunConfig:
         """What keys a result in the store besides design and scenario: same options, same
         result (so a run never reuses results computed with other solver settings)."""
         opts: dict[str, Any] = {"evaluator": self.evaluator, "warm_start": self.warm_start}
+        if self.precheck:  # only when on, so stores of runs without it keep their keys
+            opts["precheck"] = True
         if self.evaluator == "solver":
             opts["solver"] = dataclasses.asdict(self.solve_options())
         else:
@@ -120,7 +126,7 @@ class RunConfig:
         return opts
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        out = {
             "name": self.name,
             "population": self.population,
             "generations": self.generations,
@@ -140,6 +146,9 @@ class RunConfig:
             ),
             "design_space": self.design_space.to_dict(),
         }
+        if self.precheck:  # only when on: the run.yaml (and hash) of older runs stay the same
+            out["precheck"] = True
+        return out
 
     def to_yaml(self) -> str:
         return yaml.safe_dump(self.to_dict(), sort_keys=False)
@@ -224,6 +233,7 @@ class RunConfig:
             raise CodesignError(f"solver: {exc}") from exc
         warm = _bool(merged.get("warm_start", True), "warm_start")
         screening = _bool(merged.get("screening", False), "screening")
+        precheck = _bool(merged.get("precheck", False), "precheck")
         initial = merged.get("initial_designs") or []
         if not isinstance(initial, list):
             raise CodesignError(f"initial_designs must be a list of designs, got {initial!r}")
@@ -276,6 +286,7 @@ class RunConfig:
             solver=dict(solver),
             warm_start=warm,
             screening=screening,
+            precheck=precheck,
             initial_designs=tuple(initial_names),
             failure_value=failure,
             evaluator=evaluator,

@@ -58,6 +58,11 @@ def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]
 
     opts = SolveOptions(**options.get("solver", {}))
     t0 = time.perf_counter()
+    if options.get("precheck"):
+        reason = cannot_fly_level(candidate.design, scenario)
+        if reason:
+            return {"success": False, "status": f"not flown: {reason}", "prechecked": True,
+                    "solve_time": time.perf_counter() - t0}  # fmt: skip
     warm, warm_note = None, None
     if options.get("warm_start") and candidate.warm_start:
         try:
@@ -105,6 +110,23 @@ def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]
         except OSError as exc:  # e.g. a Dask worker without the run folder: no warm starts
             out["trajectory_note"] = f"not saved: {exc}"
     return out
+
+
+_LEVEL_FLIGHT: dict[tuple, str] = {}  # per worker process: (design id, environment) -> reason
+
+
+def cannot_fly_level(design: Design, scenario: Any) -> str:
+    """Why the design cannot fly steady level flight at any speed in the scenario's environment
+    (morphdrone.trim), or "" when it can. Computed once per design and environment in a worker."""
+    from morphdrone.model.parameters import Environment
+    from morphdrone.trim import flight_envelope
+
+    e = scenario.environment
+    env = Environment(e.gravity, tuple(e.wind), e.air_density, e.air_viscosity)
+    key = (design.design_id(), env)
+    if key not in _LEVEL_FLIGHT:
+        _LEVEL_FLIGHT[key] = flight_envelope(design, environment=env, stop_at_first=True).reason()
+    return _LEVEL_FLIGHT[key]
 
 
 def _save_atomic(traj: Any, path: Path) -> Path:

@@ -160,6 +160,7 @@ def export(result: Any, store: Any, pick: str | None = None) -> dict[str, Any]:
         "solves": sum(rec.solved for rec in result.history),
         "failed_solves": sum(rec.failed for rec in result.history),
         "skipped_by_screening": sum(getattr(rec, "skipped", 0) for rec in result.history),
+        "failed_by_precheck": sum(getattr(rec, "prechecked", 0) for rec in result.history),
         "looked_up": sum(rec.looked_up for rec in result.history),
         "repeats": sum(rec.repeats for rec in result.history),
         "stored_results": n_results,

@@ -75,6 +75,7 @@ class GenerationRecord:
     looked_up: int = 0  # already in the store: duplicates, or done before a kill
     failed: int = 0  # failed solves among `solved`
     skipped: int = 0  # scenarios not flown by designs that failed the screening scenario
+    prechecked: int = 0  # failed solves among `failed` judged by the level-flight precheck
     new_designs: int = 0
     repeats: int = 0  # individuals equal to an earlier one of the same generation (not tasks)
     wall_time: float = 0.0  # of this generation (the part after a resume, if resumed)
@@ -298,6 +299,7 @@ class CodesignRun:
             else:
                 rec.solved += 1
                 rec.failed += not result.get("success")
+                rec.prechecked += bool(result.get("prechecked"))
             if result.get("error"):
                 errors.append(str(result.get("status")))
             bar.set_postfix(failed=rec.failed, front=front_size, refresh=False)
@@ -385,7 +387,9 @@ class CodesignRun:
         if self.progress:
             tqdm.write(
                 f"gen {rec.generation}/{self.config.generations}: {rec.new_designs} new "
-                f"designs, {rec.solved} solves ({rec.failed} failed), "
+                f"designs, {rec.solved} solves ({rec.failed} failed"
+                + (f", {rec.prechecked} by the level-flight precheck" if rec.prechecked else "")
+                + "), "
                 + (f"{rec.skipped} skipped by screening, " if rec.skipped else "")
                 + f"{rec.looked_up} looked up, front {len(rec.front)}, {rec.wall_time:.1f} s",
                 file=sys.stderr,
