@@ -59,7 +59,7 @@ add_library(morphdrone_core STATIC
   cpp/src/problem.cpp
   cpp/src/solve.cpp)
 if(MORPHDRONE_IPOPT_PLUGIN_INCLUDE_DIRS)
-  target_sources(morphdrone_core PRIVATE cpp/src/ldl_solver.cpp)
+  target_sources(morphdrone_core PRIVATE cpp/src/ldl_solver.cpp cpp/src/supernodal_ldl.cpp)
   # after Ipopt's installed headers, which take precedence where both have a file
   set_source_files_properties(cpp/src/ldl_solver.cpp PROPERTIES
     INCLUDE_DIRECTORIES "${IPOPT_INCLUDE_DIRS};${MORPHDRONE_IPOPT_PLUGIN_INCLUDE_DIRS}"
@@ -129,6 +129,6 @@ if(MORPHDRONE_BUILD_TESTS)
                    --build-options -Dmorphdrone_DIR=${CMAKE_CURRENT_BINARY_DIR}
                    --test-command consumer ${CMAKE_CURRENT_BINARY_DIR}/twist.model)
 endif()
-if(MORPHDRONE_BUILD_BENCHMARKS)
+if(MORPHDRONE_BUILD_BENCHMARKS OR MORPHDRONE_BUILD_TESTS)
   add_subdirectory(bench/cpp)
 endif()

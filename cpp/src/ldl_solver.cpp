@@ -1,6 +1,10 @@
 #include "ldl_solver.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 
 #include "IpAlgBuilder.hpp"
 #include "IpStdAugSystemSolver.hpp"
@@ -16,6 +20,31 @@ namespace {
 // bench/bench_options.py (56 solves) 1e-10 needed fewer iterations than 1e-8 (the value of OSQP
 // and Clarabel for convex problems): median / p90 42 / 167 against 46 / 380, with MUMPS 46 / 155.
 constexpr double kRegularization = 1e-10;
+
+bool simplicial_requested() {
+  static const bool requested = [] {
+    const char* choice = std::getenv("MORPHDRONE_LDL");
+    return choice != nullptr && std::strcmp(choice, "simplicial") == 0;
+  }();
+  return requested;
+}
+
+// Developer hook for bench/cpp/bench_ldl: MORPHDRONE_DUMP_KKT=prefix writes the first matrix
+// this process factors (regularised, lower triangle) to prefix.mtx.
+void dump_once(const Eigen::SparseMatrix<double>& lower) {
+  static const char* prefix = std::getenv("MORPHDRONE_DUMP_KKT");
+  static std::atomic<bool> dumped{false};
+  if (prefix == nullptr || dumped.exchange(true)) return;
+  const std::string path = std::string(prefix) + ".mtx";
+  std::FILE* out = std::fopen(path.c_str(), "w");
+  if (out == nullptr) return;
+  std::fprintf(out, "%%%%MatrixMarket matrix coordinate real symmetric\n%ld %ld %ld\n",
+               long(lower.rows()), long(lower.cols()), long(lower.nonZeros()));
+  for (int c = 0; c < lower.outerSize(); ++c)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(lower, c); it; ++it)
+      std::fprintf(out, "%ld %d %.17g\n", long(it.row()) + 1, c + 1, it.value());
+  std::fclose(out);
+}
 }  // namespace
 
 LdlSolver::LdlSolver(int n_equalities, int n_inequalities)
@@ -59,8 +88,11 @@ Ipopt::ESymSolverStatus LdlSolver::InitializeStructure(Ipopt::Index dim, Ipopt::
       if (inner[q] == c) diagonal_[c] = q;
   }
   values_.assign(nonzeros, 0.0);
-  ldl_.analyzePattern(matrix_);
   factor_ok_ = false;
+  use_simplicial_ = simplicial_requested();
+  if (!use_simplicial_)
+    return supernodal_.analyze(matrix_) ? Ipopt::SYMSOLVER_SUCCESS : Ipopt::SYMSOLVER_FATAL_ERROR;
+  ldl_.analyzePattern(matrix_);
   return ldl_.info() == Eigen::Success ? Ipopt::SYMSOLVER_SUCCESS : Ipopt::SYMSOLVER_FATAL_ERROR;
 }
 
@@ -69,8 +101,16 @@ Ipopt::ESymSolverStatus LdlSolver::factorize() {
   std::fill(a, a + matrix_.nonZeros(), 0.0);
   for (size_t k = 0; k < position_.size(); ++k) a[position_[k]] += values_[k];
   for (int r = first_multiplier_row_; r < dim_; ++r) a[diagonal_[r]] -= kRegularization;
-  ldl_.factorize(matrix_);  // fails on an exactly zero pivot
+  dump_once(matrix_);
   factor_ok_ = false;
+  if (!use_simplicial_) {
+    // fails on an exactly zero or a non-finite pivot
+    if (!supernodal_.factorize(matrix_)) return Ipopt::SYMSOLVER_SINGULAR;
+    negative_pivots_ = supernodal_.negative_pivots();
+    factor_ok_ = true;
+    return Ipopt::SYMSOLVER_SUCCESS;
+  }
+  ldl_.factorize(matrix_);  // fails on an exactly zero pivot
   if (ldl_.info() != Eigen::Success) return Ipopt::SYMSOLVER_SINGULAR;
   const Eigen::VectorXd& d = ldl_.vectorD();
   if (!d.allFinite()) return Ipopt::SYMSOLVER_SINGULAR;
@@ -88,6 +128,11 @@ Ipopt::ESymSolverStatus LdlSolver::MultiSolve(bool new_matrix, const Ipopt::Inde
     if (status != Ipopt::SYMSOLVER_SUCCESS) return status;
   }
   if (check_NegEVals && negative_pivots_ != numberOfNegEVals) return Ipopt::SYMSOLVER_WRONG_INERTIA;
+  if (!use_simplicial_) {
+    Eigen::Map<Eigen::MatrixXd> b(rhs_vals, dim_, nrhs);
+    supernodal_.solve(b);
+    return b.allFinite() ? Ipopt::SYMSOLVER_SUCCESS : Ipopt::SYMSOLVER_SINGULAR;
+  }
   for (int i = 0; i < nrhs; ++i) {
     Eigen::Map<Eigen::VectorXd> b(rhs_vals + static_cast<size_t>(i) * dim_, dim_);
     b = ldl_.solve(b);

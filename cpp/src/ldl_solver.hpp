@@ -19,6 +19,8 @@
 #include <Eigen/SparseCore>
 #include <vector>
 
+#include "supernodal_ldl.hpp"
+
 // Ipopt's plug-in interface (not among the headers Ipopt 3.11 installs; see
 // cmake/IpoptPluginHeaders.cmake)
 #include "IpSparseSymLinearSolverInterface.hpp"
@@ -52,6 +54,9 @@ class LdlSolver final : public Ipopt::SparseSymLinearSolverInterface {
   std::vector<int> position_;        // Ipopt's entry k -> entry of matrix_
   std::vector<int> diagonal_;        // row -> its diagonal entry in matrix_
   Eigen::SparseMatrix<double> matrix_;  // lower triangle, column major, full diagonal
+  // the supernodal factorisation, unless MORPHDRONE_LDL=simplicial (for comparisons)
+  bool use_simplicial_ = false;
+  SupernodalLdl supernodal_;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> ldl_;
   bool factor_ok_ = false;
   int negative_pivots_ = 0;

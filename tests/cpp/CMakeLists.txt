@@ -1,7 +1,9 @@
 find_package(GTest REQUIRED)
 add_executable(morphdrone_tests test_generated.cpp test_problem.cpp test_fixed_wing.cpp)
 if(MORPHDRONE_IPOPT_PLUGIN_INCLUDE_DIRS)
-  target_sources(morphdrone_tests PRIVATE test_ldl_solver.cpp)
+  target_sources(morphdrone_tests PRIVATE test_ldl_solver.cpp test_supernodal_ldl.cpp)
+  set_source_files_properties(test_supernodal_ldl.cpp PROPERTIES INCLUDE_DIRECTORIES
+    "${PROJECT_SOURCE_DIR}/cpp/src")
   set_source_files_properties(test_ldl_solver.cpp PROPERTIES INCLUDE_DIRECTORIES
     "${PROJECT_SOURCE_DIR}/cpp/src;${IPOPT_INCLUDE_DIRS};${MORPHDRONE_IPOPT_PLUGIN_INCLUDE_DIRS}"
     COMPILE_OPTIONS "-Wno-unused-parameter")

@@ -1,0 +1,433 @@
+#include "supernodal_ldl.hpp"
+
+#include <Eigen/OrderingMethods>
+#include <algorithm>
+#include <cmath>
+
+namespace morphdrone {
+
+namespace {
+
+using Matrix = Eigen::Map<Eigen::MatrixXd>;
+using ConstMatrix = Eigen::Map<const Eigen::MatrixXd>;
+
+// Columns factored one at a time (GEMV) before the rest of the supernode is updated at once
+// (GEMM); 32 keeps a panel of a few hundred rows in L2.
+constexpr int kPanelWidth = 32;
+
+// Compressed columns of an n x n pattern given as (row, column, tag) entries.
+struct Columns {
+  std::vector<int> start, row, tag;
+  Columns(int n, const std::vector<int>& rows, const std::vector<int>& cols,
+          const std::vector<int>& tags)
+      : start(n + 1, 0), row(rows.size()), tag(rows.size()) {
+    for (int c : cols) ++start[c + 1];
+    for (int c = 0; c < n; ++c) start[c + 1] += start[c];
+    std::vector<int> next(start.begin(), start.end() - 1);
+    for (size_t e = 0; e < rows.size(); ++e) {
+      const int q = next[cols[e]]++;
+      row[q] = rows[e];
+      tag[q] = tags[e];
+    }
+  }
+};
+
+// Elimination tree of the symmetric matrix whose strictly upper triangle is `upper` (Liu's
+// algorithm with path compression).
+std::vector<int> elimination_tree(int n, const Columns& upper) {
+  std::vector<int> parent(n, -1), ancestor(n, -1);
+  for (int k = 0; k < n; ++k)
+    for (int q = upper.start[k]; q < upper.start[k + 1]; ++q)
+      for (int i = upper.row[q]; i != -1 && i < k;) {
+        const int next = ancestor[i];
+        ancestor[i] = k;
+        if (next == -1) parent[i] = k;
+        i = next;
+      }
+  return parent;
+}
+
+// post[k] = the k-th node of a depth-first postorder of the forest
+std::vector<int> postorder(const std::vector<int>& parent) {
+  const int n = static_cast<int>(parent.size());
+  std::vector<int> head(n, -1), next(n, -1), post(n), stack(n);
+  for (int j = n - 1; j >= 0; --j)
+    if (parent[j] != -1) {
+      next[j] = head[parent[j]];
+      head[parent[j]] = j;
+    }
+  int k = 0;
+  for (int root = 0; root < n; ++root) {
+    if (parent[root] != -1) continue;
+    int top = 0;
+    stack[0] = root;
+    while (top >= 0) {
+      const int p = stack[top];
+      const int child = head[p];
+      if (child == -1) {
+        --top;
+        post[k++] = p;
+      } else {
+        head[p] = next[child];
+        stack[++top] = child;
+      }
+    }
+  }
+  return post;
+}
+
+}  // namespace
+
+bool SupernodalLdl::analyze(const Eigen::SparseMatrix<double>& lower) {
+  factored_ = false;
+  if (lower.rows() != lower.cols() || !lower.isCompressed()) return false;
+  const int n = static_cast<int>(lower.rows());
+  const int* outer = lower.outerIndexPtr();
+  const int* inner = lower.innerIndexPtr();
+  for (int c = 0; c < n; ++c)
+    for (int k = outer[c]; k < outer[c + 1]; ++k)
+      if (inner[k] < c) return false;
+  n_ = n;
+  input_nonzeros_ = lower.nonZeros();
+
+  // The fill-reducing ordering exactly as SimplicialLDLT computes it, so that both factor the
+  // same permuted matrix.
+  std::vector<int> amd_index(n);
+  if (n > 0) {
+    Eigen::SparseMatrix<double> full;
+    full = lower.selfadjointView<Eigen::Lower>();
+    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> inverse;
+    Eigen::AMDOrdering<int>()(full, inverse);
+    const Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> forward = inverse.inverse();
+    for (int i = 0; i < n; ++i) amd_index[i] = forward.indices()[i];
+  }
+  // each entry as (row >= column) of the permuted matrix
+  const int nnz = static_cast<int>(input_nonzeros_);
+  std::vector<int> entry_row(nnz), entry_col(nnz), entry_tag(nnz);
+  auto permuted_entries = [&](const std::vector<int>& index) {
+    for (int c = 0; c < n; ++c)
+      for (int k = outer[c]; k < outer[c + 1]; ++k) {
+        const int a = index[inner[k]], b = index[c];
+        entry_row[k] = std::max(a, b);
+        entry_col[k] = std::min(a, b);
+        entry_tag[k] = k;
+      }
+  };
+  // the strictly upper triangle: column = the larger index
+  auto upper_columns = [&]() {
+    std::vector<int> rows, cols, tags;
+    rows.reserve(nnz);
+    cols.reserve(nnz);
+    tags.reserve(nnz);
+    for (int k = 0; k < nnz; ++k)
+      if (entry_row[k] != entry_col[k]) {
+        rows.push_back(entry_col[k]);
+        cols.push_back(entry_row[k]);
+        tags.push_back(k);
+      }
+    return Columns(n, rows, cols, tags);
+  };
+
+  // Postordering the elimination tree changes neither the fill nor the pivots, and makes every
+  // supernode a range of consecutive columns.
+  permuted_entries(amd_index);
+  const std::vector<int> amd_parent = elimination_tree(n, upper_columns());
+  const std::vector<int> post = postorder(amd_parent);
+  std::vector<int> position_in_post(n);
+  for (int k = 0; k < n; ++k) position_in_post[post[k]] = k;
+  new_index_.resize(n);
+  for (int i = 0; i < n; ++i) new_index_[i] = position_in_post[amd_index[i]];
+  std::vector<int> parent(n, -1);
+  for (int a = 0; a < n; ++a)
+    if (amd_parent[a] != -1) parent[position_in_post[a]] = position_in_post[amd_parent[a]];
+  permuted_entries(new_index_);
+  const Columns upper = upper_columns();
+
+  // Column counts: row i of L is the union of the tree paths from each k with A(i, k) != 0 up
+  // to i (its row subtree), O(nnz(L)).
+  std::vector<int> below_count(n, 0), mark(n, -1), children(n, 0);
+  for (int i = 0; i < n; ++i) {
+    mark[i] = i;
+    for (int q = upper.start[i]; q < upper.start[i + 1]; ++q)
+      for (int j = upper.row[q]; mark[j] != i; j = parent[j]) {
+        mark[j] = i;
+        ++below_count[j];
+      }
+  }
+  factor_nonzeros_ = n;
+  factor_multiply_adds_ = 0.0;
+  for (int j = 0; j < n; ++j) {
+    factor_nonzeros_ += below_count[j];
+    factor_multiply_adds_ += 0.5 * below_count[j] * (below_count[j] + 1.0);
+    if (parent[j] != -1) ++children[parent[j]];
+  }
+
+  // Fundamental supernodes (a chain of columns whose structures nest exactly), merged while
+  // the relaxation allows: a supernode on the stack merges into the next one up when it ends
+  // right before it and its top column's parent is one of its columns.
+  struct Range {
+    int first, end, below;  // columns [first, end); rows below `end`
+    std::int64_t nonzeros;  // of L, without explicit zeros
+  };
+  std::vector<Range> ranges;
+  auto merge_allowed = [&](const Range& child, const Range& top) {
+    const double columns = top.end - child.first;
+    const double stored = 0.5 * columns * (columns + 1.0) + columns * top.below;
+    const double zero_fraction = 1.0 - (child.nonzeros + top.nonzeros) / stored;
+    const Relaxation& r = relaxation_;
+    return columns <= r.always_merge_columns ||
+           (columns <= r.small_columns && zero_fraction < r.small_zero_fraction) ||
+           (columns <= r.medium_columns && zero_fraction < r.medium_zero_fraction) ||
+           zero_fraction < r.large_zero_fraction;
+  };
+  for (int j = 0; j < n; ++j) {
+    const bool continues = j > 0 && parent[j - 1] == j && children[j] == 1 &&
+                           below_count[j - 1] == below_count[j] + 1;
+    if (continues) {
+      ranges.back().end = j + 1;
+      ranges.back().below = below_count[j];
+      ranges.back().nonzeros += below_count[j] + 1;
+    } else {
+      ranges.push_back({j, j + 1, below_count[j], below_count[j] + 1});
+    }
+    // merge once the supernode is complete (the next column does not continue it)
+    const bool complete = j + 1 == n || !(parent[j] == j + 1 && children[j + 1] == 1 &&
+                                          below_count[j] == below_count[j + 1] + 1);
+    if (!complete) continue;
+    while (ranges.size() >= 2) {
+      const Range& top = ranges.back();
+      const Range& child = ranges[ranges.size() - 2];
+      const int child_parent = parent[child.end - 1];
+      if (child.end != top.first || child_parent < top.first || child_parent >= top.end ||
+          !merge_allowed(child, top))
+        break;
+      const Range merged{child.first, top.end, top.below, child.nonzeros + top.nonzeros};
+      ranges.pop_back();
+      ranges.back() = merged;
+    }
+  }
+
+  const int supernode_count = static_cast<int>(ranges.size());
+  first_column_.resize(supernode_count + 1);
+  supernode_of_.resize(n);
+  for (int s = 0; s < supernode_count; ++s) {
+    first_column_[s] = ranges[s].first;
+    for (int j = ranges[s].first; j < ranges[s].end; ++j) supernode_of_[j] = s;
+  }
+  first_column_[supernode_count] = n;
+
+  // Rows of each supernode: its columns, then the union of the rows of A in its columns and
+  // the rows of its child supernodes, below its last column (children come first in postorder).
+  std::vector<int> lower_rows, lower_cols, lower_tags;
+  lower_rows.reserve(nnz);
+  lower_cols.reserve(nnz);
+  lower_tags.reserve(nnz);
+  for (int k = 0; k < nnz; ++k) {
+    lower_rows.push_back(entry_row[k]);
+    lower_cols.push_back(entry_col[k]);
+    lower_tags.push_back(k);
+  }
+  const Columns lower_by_column(n, lower_rows, lower_cols, lower_tags);
+  std::vector<int> child_head(supernode_count, -1), child_next(supernode_count, -1);
+  for (int s = supernode_count - 1; s >= 0; --s) {
+    const int top_parent = parent[first_column_[s + 1] - 1];
+    if (top_parent == -1) continue;
+    const int p = supernode_of_[top_parent];
+    child_next[s] = child_head[p];
+    child_head[p] = s;
+  }
+  row_start_.assign(supernode_count + 1, 0);
+  row_index_.clear();
+  std::fill(mark.begin(), mark.end(), -1);
+  for (int s = 0; s < supernode_count; ++s) {
+    const int first = first_column_[s], end = first_column_[s + 1];
+    row_start_[s] = static_cast<int>(row_index_.size());
+    for (int j = first; j < end; ++j) row_index_.push_back(j);
+    const size_t below_begin = row_index_.size();
+    auto add = [&](int row) {
+      if (row >= end && mark[row] != s) {
+        mark[row] = s;
+        row_index_.push_back(row);
+      }
+    };
+    for (int j = first; j < end; ++j)
+      for (int q = lower_by_column.start[j]; q < lower_by_column.start[j + 1]; ++q)
+        add(lower_by_column.row[q]);
+    for (int c = child_head[s]; c != -1; c = child_next[c]) {
+      const int child_columns = first_column_[c + 1] - first_column_[c];
+      for (int q = row_start_[c] + child_columns; q < row_start_[c + 1]; ++q) add(row_index_[q]);
+    }
+    std::sort(row_index_.begin() + below_begin, row_index_.end());
+  }
+  row_start_[supernode_count] = static_cast<int>(row_index_.size());
+
+  // dense blocks, where each entry of A lands, workspace sizes, statistics
+  block_start_.resize(supernode_count + 1);
+  block_start_[0] = 0;
+  stored_nonzeros_ = 0;
+  supernodal_multiply_adds_ = 0.0;
+  max_below_rows_ = 0;
+  std::int64_t max_scaled = 0;
+  value_target_.resize(nnz);
+  std::vector<int>& local_row = mark;
+  for (int s = 0; s < supernode_count; ++s) {
+    const int first = first_column_[s], columns = first_column_[s + 1] - first;
+    const int rows = row_start_[s + 1] - row_start_[s], below = rows - columns;
+    block_start_[s + 1] = block_start_[s] + static_cast<std::int64_t>(rows) * columns;
+    for (int q = 0; q < rows; ++q) local_row[row_index_[row_start_[s] + q]] = q;
+    for (int j = first; j < first + columns; ++j)
+      for (int q = lower_by_column.start[j]; q < lower_by_column.start[j + 1]; ++q)
+        value_target_[lower_by_column.tag[q]] =
+            block_start_[s] + static_cast<std::int64_t>(j - first) * rows +
+            local_row[lower_by_column.row[q]];
+    for (int c = 0; c < columns; ++c) {
+      const double height = rows - c - 1.0;  // below the diagonal
+      stored_nonzeros_ += rows - c;
+      supernodal_multiply_adds_ += 0.5 * height * (height + 1.0);
+    }
+    max_below_rows_ = std::max(max_below_rows_, below);
+    max_scaled = std::max(max_scaled, static_cast<std::int64_t>(rows) * columns);
+  }
+  blocks_.assign(block_start_[supernode_count], 0.0);
+  d_.setZero(n);
+  update_.resize(max_below_rows_, max_below_rows_);
+  scaled_.resize(max_scaled);
+  relative_.resize(max_below_rows_);
+  return true;
+}
+
+bool SupernodalLdl::factorize(const Eigen::SparseMatrix<double>& lower) {
+  factored_ = false;
+  if (lower.rows() != n_ || lower.cols() != n_ || lower.nonZeros() != input_nonzeros_ ||
+      !lower.isCompressed())
+    return false;
+  std::fill(blocks_.begin(), blocks_.end(), 0.0);
+  const double* values = lower.valuePtr();
+  for (Eigen::Index k = 0; k < input_nonzeros_; ++k) blocks_[value_target_[k]] += values[k];
+  negative_pivots_ = 0;
+  for (int s = 0; s + 1 < static_cast<int>(first_column_.size()); ++s)
+    if (!factor_supernode(s)) return false;
+  factored_ = true;
+  return true;
+}
+
+bool SupernodalLdl::factor_supernode(int s) {
+  const int first = first_column_[s], columns = first_column_[s + 1] - first;
+  const int rows = row_start_[s + 1] - row_start_[s], below = rows - columns;
+  Matrix block(blocks_.data() + block_start_[s], rows, columns);
+  // Panels of columns, each factored column by column (a GEMV with the panel's earlier columns
+  // per column), then the supernode's later columns updated by the whole panel (a GEMM).
+  for (int p = 0; p < columns; p += kPanelWidth) {
+    const int width = std::min(kPanelWidth, columns - p);
+    for (int j = p; j < p + width; ++j) {
+      const int done = j - p;
+      if (done > 0) {
+        Eigen::Map<Eigen::VectorXd> scaled_row(scaled_.data(), done);
+        for (int c = 0; c < done; ++c) scaled_row[c] = d_[first + p + c] * block(j, p + c);
+        block.col(j).segment(j, rows - j).noalias() -=
+            block.block(j, p, rows - j, done) * scaled_row;
+      }
+      const double pivot = block(j, j);
+      if (pivot == 0.0 || !std::isfinite(pivot)) return false;
+      d_[first + j] = pivot;
+      if (pivot < 0.0) ++negative_pivots_;
+      block.col(j).segment(j + 1, rows - j - 1) /= pivot;
+    }
+    const int rest = columns - p - width;
+    if (rest > 0) {
+      // W = L(later columns, panel) D(panel)
+      Matrix scaled(scaled_.data(), rest, width);
+      scaled.noalias() = block.block(p + width, p, rest, width) *
+                         d_.segment(first + p, width).asDiagonal();
+      block.block(p + width, p + width, rest, rest).triangularView<Eigen::Lower>() -=
+          block.block(p + width, p, rest, width) * scaled.transpose();
+      if (rows > columns)
+        block.block(columns, p + width, below, rest).noalias() -=
+            block.block(columns, p, below, width) * scaled.transpose();
+    }
+  }
+  if (below == 0) return true;
+  // Schur complement L21 D1 L21^T (lower triangle), subtracted from the ancestors' blocks
+  Matrix scaled(scaled_.data(), below, columns);
+  const auto l21 = block.bottomRows(below);
+  scaled.noalias() = l21 * d_.segment(first, columns).asDiagonal();
+  auto update = update_.topLeftCorner(below, below);
+  update.triangularView<Eigen::Lower>() = l21 * scaled.transpose();
+  scatter_update(s, below);
+  return true;
+}
+
+void SupernodalLdl::scatter_update(int s, int below) {
+  const int columns = first_column_[s + 1] - first_column_[s];
+  const int* rows = row_index_.data() + row_start_[s] + columns;
+  const double* update = update_.data();
+  const Eigen::Index stride = update_.rows();
+  int j = 0;
+  while (j < below) {
+    // the update's columns [j, j_end) belong to one supernode t
+    const int t = supernode_of_[rows[j]];
+    const int t_first = first_column_[t], t_end = first_column_[t + 1];
+    const int* t_rows = row_index_.data() + row_start_[t];
+    const int t_height = row_start_[t + 1] - row_start_[t];
+    int j_end = j;
+    while (j_end < below && rows[j_end] < t_end) ++j_end;
+    // where rows[j..below) sit in t's block: its own columns directly, then a merge
+    int q = t_end - t_first;
+    for (int i = j; i < below; ++i) {
+      if (rows[i] < t_end) {
+        relative_[i] = rows[i] - t_first;
+      } else {
+        while (t_rows[q] != rows[i]) ++q;
+        relative_[i] = q;
+      }
+    }
+    for (int c = j; c < j_end; ++c) {
+      double* target = blocks_.data() + block_start_[t] +
+                       static_cast<std::int64_t>(rows[c] - t_first) * t_height;
+      const double* source = update + c * stride;
+      for (int i = c; i < below; ++i) target[relative_[i]] -= source[i];
+    }
+    j = j_end;
+  }
+}
+
+bool SupernodalLdl::solve(Eigen::Ref<Eigen::MatrixXd> rhs) const {
+  if (!factored_ || rhs.rows() != n_) return false;
+  const int nrhs = static_cast<int>(rhs.cols());
+  Eigen::MatrixXd x(n_, nrhs);
+  for (int i = 0; i < n_; ++i) x.row(new_index_[i]) = rhs.row(i);
+  Eigen::MatrixXd gathered(max_below_rows_, nrhs);
+  const int supernode_count = supernodes();
+  // L y = b
+  for (int s = 0; s < supernode_count; ++s) {
+    const int first = first_column_[s], columns = first_column_[s + 1] - first;
+    const int rows = row_start_[s + 1] - row_start_[s], below = rows - columns;
+    ConstMatrix block(blocks_.data() + block_start_[s], rows, columns);
+    auto xs = x.middleRows(first, columns);
+    block.topRows(columns).triangularView<Eigen::UnitLower>().solveInPlace(xs);
+    if (below == 0) continue;
+    auto product = gathered.topRows(below);
+    product.noalias() = block.bottomRows(below) * xs;
+    const int* below_rows = row_index_.data() + row_start_[s] + columns;
+    for (int i = 0; i < below; ++i) x.row(below_rows[i]) -= product.row(i);
+  }
+  x.array().colwise() /= d_.array();
+  // L^T x = y
+  for (int s = supernode_count - 1; s >= 0; --s) {
+    const int first = first_column_[s], columns = first_column_[s + 1] - first;
+    const int rows = row_start_[s + 1] - row_start_[s], below = rows - columns;
+    ConstMatrix block(blocks_.data() + block_start_[s], rows, columns);
+    auto xs = x.middleRows(first, columns);
+    if (below > 0) {
+      auto values = gathered.topRows(below);
+      const int* below_rows = row_index_.data() + row_start_[s] + columns;
+      for (int i = 0; i < below; ++i) values.row(i) = x.row(below_rows[i]);
+      xs.noalias() -= block.bottomRows(below).transpose() * values;
+    }
+    block.topRows(columns).transpose().triangularView<Eigen::UnitUpper>().solveInPlace(xs);
+  }
+  for (int i = 0; i < n_; ++i) rhs.row(i) = x.row(new_index_[i]);
+  return true;
+}
+
+}  // namespace morphdrone

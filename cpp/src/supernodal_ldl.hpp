@@ -1,0 +1,88 @@
+// A supernodal sparse LDL^T without pivoting, for the quasi-definite KKT systems LdlSolver
+// factors (same ordering, same pivots as Eigen's SimplicialLDLT, up to rounding).
+//
+// Why: the three-joint designs' factor (opt4: 401k nonzeros, 31.5M multiply-adds) is too dense
+// for a column-by-column factorisation; grouping columns with (nearly) the same structure into
+// supernodes lets dense kernels (GEMM, GEMV, triangular solves) do the arithmetic.
+//
+// analyze(): AMD ordering of the pattern (Eigen's, as SimplicialLDLT computes it), elimination
+// tree, postorder, column counts, fundamental supernodes merged further while the explicit zeros
+// they add stay within the relaxation bounds, then each supernode's row structure. factorize():
+// right-looking: each supernode is factored as a dense block (L11 D1 L11^T, L21 = A21 L11^-T
+// D1^-1) and its Schur complement L21 D1 L21^T is scattered into the ancestors' blocks.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <cstdint>
+#include <vector>
+
+namespace morphdrone {
+
+class SupernodalLdl {
+ public:
+  // Relaxed amalgamation: a child supernode is merged into its parent when the merged supernode
+  // has at most `always_merge_columns` columns, or at most `small/medium_columns` columns and a
+  // fraction of explicit zeros below `small/medium_zero_fraction`, or any width and a fraction
+  // below `large_zero_fraction` (CHOLMOD's defaults).
+  struct Relaxation {
+    int always_merge_columns = 4;
+    int small_columns = 16;
+    double small_zero_fraction = 0.8;
+    int medium_columns = 48;
+    double medium_zero_fraction = 0.1;
+    double large_zero_fraction = 0.05;
+  };
+
+  SupernodalLdl() = default;
+  explicit SupernodalLdl(const Relaxation& relaxation) : relaxation_(relaxation) {}
+
+  // The pattern of the lower triangle (column major, compressed, no entries above the diagonal;
+  // diagonal entries may be missing). False on a non-square or not lower-triangular matrix.
+  bool analyze(const Eigen::SparseMatrix<double>& lower);
+  // New values on the analysed pattern. False on a mismatched matrix or when a pivot is exactly
+  // zero or not finite (the factor is then unusable).
+  bool factorize(const Eigen::SparseMatrix<double>& lower);
+  // Overwrites the columns of rhs (rows() rows) with the solutions. False without a factor or on
+  // wrong dimensions.
+  bool solve(Eigen::Ref<Eigen::MatrixXd> rhs) const;
+
+  int rows() const { return n_; }
+  int negative_pivots() const { return negative_pivots_; }
+  const Eigen::VectorXd& pivots() const { return d_; }  // D, in the elimination order
+  int supernodes() const { return static_cast<int>(first_column_.size()) - 1; }
+  // nonzeros of L (with its unit diagonal) and the multiply-adds of a column-by-column
+  // factorisation, both without the explicit zeros of the relaxed supernodes
+  std::int64_t factor_nonzeros() const { return factor_nonzeros_; }
+  double factor_multiply_adds() const { return factor_multiply_adds_; }
+  // the same including the explicit zeros: what the supernodal factorisation stores and does
+  std::int64_t stored_nonzeros() const { return stored_nonzeros_; }
+  double supernodal_multiply_adds() const { return supernodal_multiply_adds_; }
+
+ private:
+  bool factor_supernode(int s);
+  void scatter_update(int s, int below);
+
+  Relaxation relaxation_;
+  int n_ = 0;
+  Eigen::Index input_nonzeros_ = 0;
+  std::vector<int> new_index_;          // original row -> position in the elimination order
+  std::vector<int> first_column_;       // supernode s owns columns [first_column_[s], [s + 1])
+  std::vector<int> supernode_of_;       // column -> its supernode
+  std::vector<int> row_start_;          // rows of s: row_index_[row_start_[s], row_start_[s + 1])
+  std::vector<int> row_index_;          // (its own columns first, then the rows below, sorted)
+  std::vector<std::int64_t> block_start_;  // s's dense block (rows x columns, column major)
+  std::vector<std::int64_t> value_target_;  // input entry k -> its place in blocks_
+  std::vector<double> blocks_;
+  Eigen::VectorXd d_;
+  int max_below_rows_ = 0;
+  Eigen::MatrixXd update_;       // workspace: a supernode's Schur complement
+  std::vector<double> scaled_;   // workspace: columns of L times D
+  std::vector<int> relative_;    // workspace: rows of an update inside the target block
+  bool factored_ = false;
+  int negative_pivots_ = 0;
+  std::int64_t factor_nonzeros_ = 0, stored_nonzeros_ = 0;
+  double factor_multiply_adds_ = 0.0, supernodal_multiply_adds_ = 0.0;
+};
+
+}  // namespace morphdrone

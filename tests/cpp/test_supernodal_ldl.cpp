@@ -1,0 +1,227 @@
+// The supernodal LDL^T against dense Eigen and SimplicialLDLT: quasi-definite KKT-like matrices,
+// indefinite ones with known inertia, refactorisation on the same pattern, several right-hand
+// sides, zero pivots and bad dimensions.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <Eigen/SparseCholesky>
+#include <random>
+#include <vector>
+
+#include "supernodal_ldl.hpp"
+
+namespace {
+
+using morphdrone::SupernodalLdl;
+using Sparse = Eigen::SparseMatrix<double>;
+
+Sparse random_sparse(int rows, int cols, double density, std::mt19937& rng) {
+  std::uniform_real_distribution<double> value(-1.0, 1.0), coin(0.0, 1.0);
+  std::vector<Eigen::Triplet<double>> t;
+  for (int j = 0; j < cols; ++j)
+    for (int i = 0; i < rows; ++i)
+      if (coin(rng) < density) t.emplace_back(i, j, value(rng));
+  Sparse m(rows, cols);
+  m.setFromTriplets(t.begin(), t.end());
+  return m;
+}
+
+// [H + I, J^T; J, -eps I] with H = B^T B: n + m rows, m negative eigenvalues.
+Sparse quasi_definite(int n, int m, double density, double eps, std::mt19937& rng) {
+  const Sparse b = random_sparse(n, n, density, rng);
+  Sparse h = Sparse(b.transpose()) * b;
+  const Sparse j = random_sparse(m, n, density, rng);
+  std::vector<Eigen::Triplet<double>> t;
+  for (int c = 0; c < h.outerSize(); ++c)
+    for (Sparse::InnerIterator it(h, c); it; ++it) t.emplace_back(it.row(), it.col(), it.value());
+  for (int i = 0; i < n; ++i) t.emplace_back(i, i, 1.0);
+  for (int c = 0; c < j.outerSize(); ++c)
+    for (Sparse::InnerIterator it(j, c); it; ++it) {
+      t.emplace_back(n + it.row(), it.col(), it.value());
+      t.emplace_back(it.col(), n + it.row(), it.value());
+    }
+  for (int i = 0; i < m; ++i) t.emplace_back(n + i, n + i, -eps);
+  Sparse k(n + m, n + m);
+  k.setFromTriplets(t.begin(), t.end());
+  return k;
+}
+
+Sparse lower_of(const Sparse& full) {
+  Sparse lower = full.triangularView<Eigen::Lower>();
+  lower.makeCompressed();
+  return lower;
+}
+
+// factor and solve `full` (symmetric) and compare with a dense solve and SimplicialLDLT; the
+// tolerance is relative rounding times the growth a small (2,2) block -eps I causes (~1 / eps)
+void expect_matches_references(const Sparse& full, SupernodalLdl& ldl, int expected_negative,
+                               double tolerance = 1e-10) {
+  const Sparse lower = lower_of(full);
+  ASSERT_TRUE(ldl.analyze(lower));
+  ASSERT_TRUE(ldl.factorize(lower));
+  EXPECT_EQ(ldl.negative_pivots(), expected_negative);
+  Eigen::SimplicialLDLT<Sparse, Eigen::Lower, Eigen::AMDOrdering<int>> simplicial(lower);
+  ASSERT_EQ(simplicial.info(), Eigen::Success);
+  EXPECT_EQ(ldl.negative_pivots(), (simplicial.vectorD().array() < 0).count());
+  const int n = full.rows();
+  const Eigen::MatrixXd b = Eigen::MatrixXd::Random(n, 3);
+  Eigen::MatrixXd x = b;
+  ASSERT_TRUE(ldl.solve(x));
+  const Eigen::MatrixXd dense = Eigen::MatrixXd(full).partialPivLu().solve(b);
+  // both solutions within rounding times the condition number (1 / eps of the (2,2) block)
+  const Eigen::MatrixXd x_simplicial = simplicial.solve(b);
+  const double simplicial_error = (x_simplicial - dense).norm() / dense.norm();
+  EXPECT_LT((x - dense).norm() / dense.norm(), std::max(tolerance, 10.0 * simplicial_error));
+  EXPECT_LT((full * x - b).norm() / b.norm(), tolerance);
+  // D is the simplicial one, up to the postorder: compare as sorted sets
+  const Eigen::VectorXd pivots = ldl.pivots(), simplicial_pivots = simplicial.vectorD();
+  std::vector<double> d_ours(pivots.data(), pivots.data() + n);
+  std::vector<double> d_simplicial(simplicial_pivots.data(), simplicial_pivots.data() + n);
+  std::sort(d_ours.begin(), d_ours.end());
+  std::sort(d_simplicial.begin(), d_simplicial.end());
+  for (int i = 0; i < n; ++i)
+    EXPECT_NEAR(d_ours[i], d_simplicial[i], tolerance * (1.0 + std::abs(d_simplicial[i])));
+}
+
+}  // namespace
+
+TEST(SupernodalLdl, QuasiDefiniteMatchesDenseAndSimplicial) {
+  std::mt19937 rng(1);
+  for (const double density : {0.01, 0.03, 0.1}) {
+    const Sparse k = quasi_definite(150, 60, density, 1e-4, rng);
+    SupernodalLdl ldl;
+    expect_matches_references(k, ldl, 60);
+    // Ipopt's regularisation is far smaller: rounding grows by 1 / eps
+    SupernodalLdl small_eps;
+    expect_matches_references(quasi_definite(150, 60, density, 1e-8, rng), small_eps, 60, 1e-6);
+    EXPECT_GT(ldl.factor_nonzeros(), 0);
+    EXPECT_GE(ldl.stored_nonzeros(), ldl.factor_nonzeros());
+    EXPECT_GE(ldl.supernodal_multiply_adds(), ldl.factor_multiply_adds());
+  }
+}
+
+TEST(SupernodalLdl, RelaxationBoundsGiveTheSameFactor) {
+  std::mt19937 rng(2);
+  const Sparse k = quasi_definite(200, 80, 0.03, 1e-4, rng);
+  SupernodalLdl::Relaxation none{0, 0, 0.0, 0, 0.0, 0.0};  // fundamental supernodes only
+  SupernodalLdl::Relaxation greedy{64, 200, 1.0, 400, 1.0, 1.0};  // merge whatever can be
+  SupernodalLdl exact(none), relaxed(greedy);
+  expect_matches_references(k, exact, 80);
+  expect_matches_references(k, relaxed, 80);
+  EXPECT_EQ(exact.stored_nonzeros(), exact.factor_nonzeros());
+  EXPECT_LT(relaxed.supernodes(), exact.supernodes());
+}
+
+TEST(SupernodalLdl, WideDenseSupernodes) {
+  // a dense 100 x 100 block makes supernodes wider than one panel
+  std::mt19937 rng(3);
+  const Eigen::MatrixXd r = Eigen::MatrixXd::Random(100, 100);
+  Eigen::MatrixXd dense = r * r.transpose() + 100.0 * Eigen::MatrixXd::Identity(100, 100);
+  Sparse k = quasi_definite(100, 40, 0.05, 1e-4, rng);
+  Eigen::MatrixXd full = Eigen::MatrixXd(k);
+  full.topLeftCorner(100, 100) += dense;
+  SupernodalLdl ldl;
+  expect_matches_references(full.sparseView(), ldl, 40);
+}
+
+TEST(SupernodalLdl, IndefiniteWithKnownInertia) {
+  std::mt19937 rng(4);
+  for (int trial = 0; trial < 3; ++trial) {
+    // a sparse symmetric matrix with a strong diagonal of mixed signs: no pivot near zero
+    const int n = 120;
+    const Sparse b = random_sparse(n, n, 0.04, rng);
+    Sparse full = Sparse(b.transpose()) + b;
+    Eigen::VectorXd diagonal = Eigen::VectorXd::Random(n);
+    for (int i = 0; i < n; ++i) diagonal[i] += diagonal[i] < 0 ? -4.0 : 4.0;
+    Sparse shift(n, n);
+    shift.setIdentity();
+    full = full + Sparse(diagonal.asDiagonal() * shift);
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig((Eigen::MatrixXd(full)));
+    const int negative = (eig.eigenvalues().array() < 0).count();
+    ASSERT_GT(negative, 0);
+    ASSERT_LT(negative, n);
+    SupernodalLdl ldl;
+    expect_matches_references(full, ldl, negative);
+  }
+}
+
+TEST(SupernodalLdl, RefactorsTheSamePatternWithNewValues) {
+  std::mt19937 rng(5);
+  const Sparse k = quasi_definite(120, 50, 0.04, 1e-8, rng);
+  Sparse lower = lower_of(k);
+  SupernodalLdl ldl;
+  ASSERT_TRUE(ldl.analyze(lower));
+  std::uniform_real_distribution<double> scale(0.5, 2.0);
+  for (int round = 0; round < 3; ++round) {
+    // new values: a congruence with a positive diagonal keeps the inertia
+    Eigen::VectorXd s(k.rows());
+    for (int i = 0; i < s.size(); ++i) s[i] = scale(rng);
+    const Sparse scaled = s.asDiagonal() * k * s.asDiagonal();
+    const Sparse new_lower = lower_of(scaled);
+    ASSERT_EQ(new_lower.nonZeros(), lower.nonZeros());
+    ASSERT_TRUE(ldl.factorize(new_lower));
+    EXPECT_EQ(ldl.negative_pivots(), 50);
+    const Eigen::MatrixXd b = Eigen::MatrixXd::Random(k.rows(), 4);
+    Eigen::MatrixXd x = b;
+    ASSERT_TRUE(ldl.solve(x));
+    EXPECT_LT((scaled * x - b).norm() / b.norm(), 1e-7);  // eps = 1e-8: cond ~ 1e8
+  }
+}
+
+TEST(SupernodalLdl, ExactlyZeroOrNonFinitePivotFails) {
+  std::mt19937 rng(6);
+  Sparse k = quasi_definite(30, 10, 0.1, 1e-8, rng);
+  Eigen::MatrixXd dense(k);
+  dense.row(3).setZero();  // a variable that appears nowhere: its pivot is exactly zero
+  dense.col(3).setZero();
+  Sparse lower = lower_of(dense.sparseView());
+  lower.insert(3, 3) = 0.0;  // stored, but zero
+  lower.makeCompressed();
+  SupernodalLdl ldl;
+  ASSERT_TRUE(ldl.analyze(lower));
+  EXPECT_FALSE(ldl.factorize(lower));
+  Eigen::VectorXd x = Eigen::VectorXd::Ones(lower.rows());
+  EXPECT_FALSE(ldl.solve(x));  // no factor
+
+  Sparse with_nan = lower_of(k);
+  with_nan.coeffRef(5, 5) = std::numeric_limits<double>::quiet_NaN();
+  ASSERT_TRUE(ldl.analyze(with_nan));
+  EXPECT_FALSE(ldl.factorize(with_nan));
+  // a missing diagonal entry is a zero pivot too
+  Eigen::MatrixXd no_diagonal = Eigen::MatrixXd(k);
+  no_diagonal(0, 0) = 0.0;
+  no_diagonal.row(0).setZero();
+  no_diagonal.col(0).setZero();
+  no_diagonal(0, 1) = no_diagonal(1, 0) = 0.0;
+  const Sparse missing = lower_of(no_diagonal.sparseView());
+  ASSERT_TRUE(ldl.analyze(missing));
+  EXPECT_FALSE(ldl.factorize(missing));
+}
+
+TEST(SupernodalLdl, RejectsBadDimensions) {
+  SupernodalLdl ldl;
+  EXPECT_FALSE(ldl.analyze(Sparse(3, 4)));
+  Sparse upper(3, 3);
+  upper.insert(0, 0) = 1.0;
+  upper.insert(0, 2) = 1.0;  // above the diagonal
+  upper.makeCompressed();
+  EXPECT_FALSE(ldl.analyze(upper));
+
+  std::mt19937 rng(7);
+  const Sparse lower = lower_of(quasi_definite(20, 5, 0.2, 1e-8, rng));
+  ASSERT_TRUE(ldl.analyze(lower));
+  const Sparse other = lower_of(quasi_definite(21, 5, 0.2, 1e-8, rng));
+  EXPECT_FALSE(ldl.factorize(other));
+  ASSERT_TRUE(ldl.factorize(lower));
+  Eigen::MatrixXd wrong_rows = Eigen::MatrixXd::Ones(24, 2);
+  EXPECT_FALSE(ldl.solve(wrong_rows));
+  Eigen::MatrixXd right_rows = Eigen::MatrixXd::Ones(25, 2);
+  EXPECT_TRUE(ldl.solve(right_rows));
+  // the empty matrix
+  SupernodalLdl empty;
+  ASSERT_TRUE(empty.analyze(Sparse(0, 0)));
+  Sparse zero(0, 0);
+  zero.makeCompressed();
+  EXPECT_TRUE(empty.factorize(zero));
+  EXPECT_EQ(empty.negative_pivots(), 0);
+}
