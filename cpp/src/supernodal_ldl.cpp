@@ -288,11 +288,40 @@ bool SupernodalLdl::analyze(const Eigen::SparseMatrix<double>& lower) {
     max_below_rows_ = std::max(max_below_rows_, below);
     max_scaled = std::max(max_scaled, static_cast<std::int64_t>(rows) * columns);
   }
+  // Where each supernode's Schur complement goes: its columns in groups by target supernode,
+  // and for each group the rows of the update inside the target's block (symbolic, so once).
+  group_start_.assign(supernode_count + 1, 0);
+  groups_.clear();
+  relative_rows_.clear();
+  for (int s = 0; s < supernode_count; ++s) {
+    group_start_[s] = static_cast<int>(groups_.size());
+    const int columns = first_column_[s + 1] - first_column_[s];
+    const int below = row_start_[s + 1] - row_start_[s] - columns;
+    const int* rows = row_index_.data() + row_start_[s] + columns;
+    for (int j = 0; j < below;) {
+      const int t = supernode_of_[rows[j]];
+      const int t_first = first_column_[t], t_end = first_column_[t + 1];
+      const int* t_rows = row_index_.data() + row_start_[t];
+      int j_end = j;
+      while (j_end < below && rows[j_end] < t_end) ++j_end;
+      groups_.push_back({t, j, j_end, static_cast<int>(relative_rows_.size())});
+      int q = t_end - t_first;
+      for (int i = j; i < below; ++i) {
+        if (rows[i] < t_end) {
+          relative_rows_.push_back(rows[i] - t_first);
+        } else {
+          while (t_rows[q] != rows[i]) ++q;
+          relative_rows_.push_back(q);
+        }
+      }
+      j = j_end;
+    }
+  }
+  group_start_[supernode_count] = static_cast<int>(groups_.size());
   blocks_.assign(block_start_[supernode_count], 0.0);
   d_.setZero(n);
   update_.resize(max_below_rows_, max_below_rows_);
   scaled_.resize(max_scaled);
-  relative_.resize(max_below_rows_);
   return true;
 }
 
@@ -358,75 +387,63 @@ bool SupernodalLdl::factor_supernode(int s) {
 }
 
 void SupernodalLdl::scatter_update(int s, int below) {
-  const int columns = first_column_[s + 1] - first_column_[s];
-  const int* rows = row_index_.data() + row_start_[s] + columns;
   const double* update = update_.data();
   const Eigen::Index stride = update_.rows();
-  int j = 0;
-  while (j < below) {
-    // the update's columns [j, j_end) belong to one supernode t
-    const int t = supernode_of_[rows[j]];
-    const int t_first = first_column_[t], t_end = first_column_[t + 1];
-    const int* t_rows = row_index_.data() + row_start_[t];
+  for (int g = group_start_[s]; g < group_start_[s + 1]; ++g) {
+    const UpdateGroup& group = groups_[g];
+    const int t = group.target;
+    const int t_first = first_column_[t];
     const int t_height = row_start_[t + 1] - row_start_[t];
-    int j_end = j;
-    while (j_end < below && rows[j_end] < t_end) ++j_end;
-    // where rows[j..below) sit in t's block: its own columns directly, then a merge
-    int q = t_end - t_first;
-    for (int i = j; i < below; ++i) {
-      if (rows[i] < t_end) {
-        relative_[i] = rows[i] - t_first;
-      } else {
-        while (t_rows[q] != rows[i]) ++q;
-        relative_[i] = q;
-      }
-    }
-    for (int c = j; c < j_end; ++c) {
+    const int* rows = row_index_.data() + row_start_[s] + (first_column_[s + 1] - first_column_[s]);
+    // relative[i - group.begin] = place of the update's row i in t's block
+    const int* relative = relative_rows_.data() + group.relative_start - group.begin;
+    for (int c = group.begin; c < group.end; ++c) {
       double* target = blocks_.data() + block_start_[t] +
                        static_cast<std::int64_t>(rows[c] - t_first) * t_height;
       const double* source = update + c * stride;
-      for (int i = c; i < below; ++i) target[relative_[i]] -= source[i];
+      for (int i = c; i < below; ++i) target[relative[i]] -= source[i];
     }
-    j = j_end;
   }
 }
 
 bool SupernodalLdl::solve(Eigen::Ref<Eigen::MatrixXd> rhs) const {
   if (!factored_ || rhs.rows() != n_) return false;
-  const int nrhs = static_cast<int>(rhs.cols());
-  Eigen::MatrixXd x(n_, nrhs);
-  for (int i = 0; i < n_; ++i) x.row(new_index_[i]) = rhs.row(i);
-  Eigen::MatrixXd gathered(max_below_rows_, nrhs);
+  // one right-hand side at a time: Eigen's vector kernels (TRSV, GEMV) cost less per call than
+  // its matrix ones on these small supernodes, and Ipopt mostly solves for one
+  Eigen::VectorXd x(n_), gathered(max_below_rows_);
   const int supernode_count = supernodes();
-  // L y = b
-  for (int s = 0; s < supernode_count; ++s) {
-    const int first = first_column_[s], columns = first_column_[s + 1] - first;
-    const int rows = row_start_[s + 1] - row_start_[s], below = rows - columns;
-    ConstMatrix block(blocks_.data() + block_start_[s], rows, columns);
-    auto xs = x.middleRows(first, columns);
-    block.topRows(columns).triangularView<Eigen::UnitLower>().solveInPlace(xs);
-    if (below == 0) continue;
-    auto product = gathered.topRows(below);
-    product.noalias() = block.bottomRows(below) * xs;
-    const int* below_rows = row_index_.data() + row_start_[s] + columns;
-    for (int i = 0; i < below; ++i) x.row(below_rows[i]) -= product.row(i);
-  }
-  x.array().colwise() /= d_.array();
-  // L^T x = y
-  for (int s = supernode_count - 1; s >= 0; --s) {
-    const int first = first_column_[s], columns = first_column_[s + 1] - first;
-    const int rows = row_start_[s + 1] - row_start_[s], below = rows - columns;
-    ConstMatrix block(blocks_.data() + block_start_[s], rows, columns);
-    auto xs = x.middleRows(first, columns);
-    if (below > 0) {
-      auto values = gathered.topRows(below);
+  for (Eigen::Index column = 0; column < rhs.cols(); ++column) {
+    for (int i = 0; i < n_; ++i) x[new_index_[i]] = rhs(i, column);
+    // L y = b
+    for (int s = 0; s < supernode_count; ++s) {
+      const int first = first_column_[s], columns = first_column_[s + 1] - first;
+      const int rows = row_start_[s + 1] - row_start_[s], below = rows - columns;
+      ConstMatrix block(blocks_.data() + block_start_[s], rows, columns);
+      auto xs = x.segment(first, columns);
+      block.topRows(columns).triangularView<Eigen::UnitLower>().solveInPlace(xs);
+      if (below == 0) continue;
+      auto product = gathered.head(below);
+      product.noalias() = block.bottomRows(below) * xs;
       const int* below_rows = row_index_.data() + row_start_[s] + columns;
-      for (int i = 0; i < below; ++i) values.row(i) = x.row(below_rows[i]);
-      xs.noalias() -= block.bottomRows(below).transpose() * values;
+      for (int i = 0; i < below; ++i) x[below_rows[i]] -= product[i];
     }
-    block.topRows(columns).transpose().triangularView<Eigen::UnitUpper>().solveInPlace(xs);
+    x.array() /= d_.array();
+    // L^T x = y
+    for (int s = supernode_count - 1; s >= 0; --s) {
+      const int first = first_column_[s], columns = first_column_[s + 1] - first;
+      const int rows = row_start_[s + 1] - row_start_[s], below = rows - columns;
+      ConstMatrix block(blocks_.data() + block_start_[s], rows, columns);
+      auto xs = x.segment(first, columns);
+      if (below > 0) {
+        auto values = gathered.head(below);
+        const int* below_rows = row_index_.data() + row_start_[s] + columns;
+        for (int i = 0; i < below; ++i) values[i] = x[below_rows[i]];
+        xs.noalias() -= block.bottomRows(below).transpose() * values;
+      }
+      block.topRows(columns).transpose().triangularView<Eigen::UnitUpper>().solveInPlace(xs);
+    }
+    for (int i = 0; i < n_; ++i) rhs(i, column) = x[new_index_[i]];
   }
-  for (int i = 0; i < n_; ++i) rhs.row(i) = x.row(new_index_[i]);
   return true;
 }
 

@@ -78,7 +78,13 @@ class SupernodalLdl {
   int max_below_rows_ = 0;
   Eigen::MatrixXd update_;       // workspace: a supernode's Schur complement
   std::vector<double> scaled_;   // workspace: columns of L times D
-  std::vector<int> relative_;    // workspace: rows of an update inside the target block
+  // supernode s's Schur complement: columns [begin, end) go to supernode `target`
+  struct UpdateGroup {
+    int target, begin, end, relative_start;
+  };
+  std::vector<int> group_start_;    // s's groups: groups_[group_start_[s], [s + 1])
+  std::vector<UpdateGroup> groups_;
+  std::vector<int> relative_rows_;  // rows of each group's update inside the target's block
   bool factored_ = false;
   int negative_pivots_ = 0;
   std::int64_t factor_nonzeros_ = 0, stored_nonzeros_ = 0;
