@@ -112,8 +112,9 @@ int main(int argc, char** argv) {
   const Eigen::SparseMatrix<double> full = lower.selfadjointView<Eigen::Lower>();
   const int negative_s = static_cast<int>((simplicial.vectorD().array() < 0).count());
   std::printf("%s: n %d, nnz(A lower) %ld\n", argv[1], n, long(lower.nonZeros()));
+  // multiply-adds: sum over the columns of L of c (c + 1) / 2, c = nonzeros below the diagonal
   std::printf("nnz(L) %lld (stored with explicit zeros %lld), multiply-adds %.1fM "
-              "(supernodal %.1fM), supernodes %d\n",
+              "(supernodal, with the explicit zeros, %.1fM), supernodes %d\n",
               (long long)supernodal.factor_nonzeros(), (long long)supernodal.stored_nonzeros(),
               supernodal.factor_multiply_adds() * 1e-6,
               supernodal.supernodal_multiply_adds() * 1e-6, supernodal.supernodes());

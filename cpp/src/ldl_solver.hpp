@@ -4,7 +4,9 @@
 // Why: with MUMPS two thirds of a slalom solve went into the linear solver (~17 ms per iteration
 // for a 12k-row KKT whose factor has only ~160k nonzeros: MUMPS' multifrontal bookkeeping costs
 // more than the arithmetic). A simplicial LDL^T (Eigen) with the fill-reducing ordering computed
-// once factors the same matrix in ~3 ms (measured with other jobs on the machine).
+// once factors the same matrix in ~3 ms (measured with other jobs on the machine); our supernodal
+// LDL^T (supernodal_ldl.hpp, same ordering and pivots) in ~2.6 ms, and the three-joint designs'
+// denser factor (opt4) in ~7.2 ms against ~13 ms.
 //
 // It does not pivot, so it relies on the block layout Ipopt's StdAugSystemSolver assembles,
 // [x, s, c, d] (primal variables, slacks, equality and inequality multipliers): the multiplier
