@@ -4,7 +4,9 @@
 // Why: with MUMPS two thirds of a slalom solve went into the linear solver (~17 ms per iteration
 // for a 12k-row KKT whose factor has only ~160k nonzeros: MUMPS' multifrontal bookkeeping costs
 // more than the arithmetic). A simplicial LDL^T (Eigen) with the fill-reducing ordering computed
-// once factors the same matrix in ~3 ms (measured with other jobs on the machine).
+// once factors the same matrix in ~3 ms (measured with other jobs on the machine); our supernodal
+// LDL^T (supernodal_ldl.hpp, same ordering and pivots) in ~2.6 ms, and the three-joint designs'
+// denser factor (opt4) in ~7.2 ms against ~13 ms.
 //
 // It does not pivot, so it relies on the block layout Ipopt's StdAugSystemSolver assembles,
 // [x, s, c, d] (primal variables, slacks, equality and inequality multipliers): the multiplier
@@ -18,6 +20,8 @@
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 #include <vector>
+
+#include "supernodal_ldl.hpp"
 
 // Ipopt's plug-in interface (not among the headers Ipopt 3.11 installs; see
 // cmake/IpoptPluginHeaders.cmake)
@@ -52,6 +56,9 @@ class LdlSolver final : public Ipopt::SparseSymLinearSolverInterface {
   std::vector<int> position_;        // Ipopt's entry k -> entry of matrix_
   std::vector<int> diagonal_;        // row -> its diagonal entry in matrix_
   Eigen::SparseMatrix<double> matrix_;  // lower triangle, column major, full diagonal
+  // the supernodal factorisation, unless MORPHDRONE_LDL=simplicial (for comparisons)
+  bool use_simplicial_ = false;
+  SupernodalLdl supernodal_;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> ldl_;
   bool factor_ok_ = false;
   int negative_pivots_ = 0;
