@@ -7,11 +7,15 @@
               pairs with the same joint count: median solve time, iterations, success
   dask        parallel efficiency of 2 Dask LocalCluster workers vs 1 on the same batch of TOs
   overhead    the search machinery alone (closed-form surrogate evaluator): seconds per generation
+  preset      a preset itself (paper by default) for a few generations, and the projected time of
+              the whole run (not in "all": an hour or more)
 
     PYTHONPATH=python python bench/bench_codesign.py                       # all, a few minutes
     PYTHONPATH=python python bench/bench_codesign.py --part warm --pairs 6
     PYTHONPATH=python python bench/bench_codesign.py --part throughput \
         --scenario slalom:v=10,pitch=0
+    PYTHONPATH=python python bench/bench_codesign.py --part preset --preset-generations 3 \
+        --set precheck=true
 
 The default scenario is one of the five co-design slaloms and the solver options are the presets'
 (60 s CPU time per attempt), so the projection is for the real search; a design that cannot fly
@@ -224,6 +228,39 @@ def part_dask(args: argparse.Namespace, tmp: Path) -> None:
     )
 
 
+def part_preset(args: argparse.Namespace, tmp: Path) -> None:
+    """A preset itself (default paper) cut to --preset-generations offspring generations, on 2
+    local workers: the time of each generation and the projection of the whole run (generation 0,
+    then the median later generation times the remaining generation count). Run files may
+    override solver options and keys (--set key=yaml_value)."""
+    import yaml
+
+    data = {"preset": args.preset, "generations": args.preset_generations}
+    for item in args.set or []:
+        key, _, value = item.partition("=")
+        data[key] = yaml.safe_load(value)
+    cfg = RunConfig.from_dict(data)
+    full = load_preset(args.preset).generations
+    out = Path(args.out) if args.out else tmp / "preset"
+    print(f"\n[preset] {args.preset}: population {cfg.population}, {cfg.generations} of {full} "
+          f"generations, {len(cfg.scenarios)} scenarios, 2 local workers; overrides "
+          f"{args.set or 'none'}; run folder {out}")  # fmt: skip
+    res = run_codesign(cfg, out, workers=2, progress=args.progress)
+    for r in res.history:
+        print(f"  gen {r.generation}: {r.wall_time:7.1f} s, {r.new_designs} new designs, "
+              f"{r.solved} solves ({r.failed} failed, {getattr(r, 'prechecked', 0)} by precheck), "
+              f"{r.skipped} skipped, {r.looked_up} looked up")  # fmt: skip
+    later = [r.wall_time for r in res.history[1:]]
+    if later:
+        proj = res.history[0].wall_time + med(later) * full
+        print(f"  projected {args.preset} preset ({full} generations): {proj / 3600:.1f} h "
+              f"(generation 0 {res.history[0].wall_time:.0f} s + {full} x median later "
+              f"{med(later):.0f} s); load {load()}")  # fmt: skip
+    s = res.extra
+    print(f"  {s['solves']} solves, {s['failed_solves']} failed, front "
+          f"{[(round(e, 1), round(t, 2)) for e, t, _ in res.history[-1].front][:5]}")  # fmt: skip
+
+
 def part_overhead(args: argparse.Namespace, tmp: Path) -> None:
     cfg = config(args, evaluator="surrogate", population=24, generations=4)
     print("\n[overhead] surrogate evaluator, population 24 x 4 generations, 2 local workers")
@@ -236,8 +273,15 @@ def part_overhead(args: argparse.Namespace, tmp: Path) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    ap.add_argument("--part", choices=("all", "throughput", "warm", "dask", "overhead"),
-                    default="all")  # fmt: skip
+    ap.add_argument("--part", choices=("all", "throughput", "warm", "dask", "overhead", "preset"),
+                    default="all", help="all = every part but preset (hours)")  # fmt: skip
+    ap.add_argument("--preset", default="paper", help="preset of --part preset")
+    ap.add_argument("--preset-generations", type=int, default=2,
+                    help="offspring generations of --part preset")  # fmt: skip
+    ap.add_argument("--set", action="append", metavar="KEY=VALUE",
+                    help="run-file override for --part preset, e.g. precheck=true or "
+                         "'solver={max_iterations: 300}' (repeatable)")  # fmt: skip
+    ap.add_argument("--out", help="run folder of --part preset (default: a temporary one)")
     ap.add_argument("--scenario", default="slalom:v=10,pitch=0")
     ap.add_argument("--population", type=int, default=4)
     ap.add_argument("--generations", type=int, default=1)
@@ -276,6 +320,8 @@ def main() -> None:
             part_dask(args, tmp)
         if args.part in ("all", "throughput"):
             part_throughput(args, tmp)
+        if args.part == "preset":
+            part_preset(args, tmp)
 
 
 if __name__ == "__main__":

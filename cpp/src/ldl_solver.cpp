@@ -23,7 +23,7 @@ constexpr double kRegularization = 1e-10;
 
 bool simplicial_requested() {
   static const bool requested = [] {
-    const char* choice = std::getenv("MORPHDRONE_LDL");
+    const char* choice = std::getenv("MORPHDRONE_LDL_FACTOR");
     return choice != nullptr && std::strcmp(choice, "simplicial") == 0;
   }();
   return requested;

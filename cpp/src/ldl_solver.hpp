@@ -56,7 +56,7 @@ class LdlSolver final : public Ipopt::SparseSymLinearSolverInterface {
   std::vector<int> position_;        // Ipopt's entry k -> entry of matrix_
   std::vector<int> diagonal_;        // row -> its diagonal entry in matrix_
   Eigen::SparseMatrix<double> matrix_;  // lower triangle, column major, full diagonal
-  // the supernodal factorisation, unless MORPHDRONE_LDL=simplicial (for comparisons)
+  // the supernodal factorisation, unless MORPHDRONE_LDL_FACTOR=simplicial (for comparisons)
   bool use_simplicial_ = false;
   SupernodalLdl supernodal_;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> ldl_;
