@@ -1,7 +1,7 @@
 // A supernodal sparse LDL^T without pivoting, for the quasi-definite KKT systems LdlSolver
 // factors (same ordering, same pivots as Eigen's SimplicialLDLT, up to rounding).
 //
-// Why: the three-joint designs' factor (opt4: 401k nonzeros, 31.5M multiply-adds) is too dense
+// Why: the three-joint designs' factor (opt4: 401k nonzeros, 31.5M flops) is too dense
 // for a column-by-column factorisation; grouping columns with (nearly) the same structure into
 // supernodes lets dense kernels (GEMM, GEMV, triangular solves) do the arithmetic.
 //
