@@ -6,14 +6,23 @@ generations: 100
 crossover_probability: 0.9
 mutation_probability: 1/15
 seed: 1
-scenarios:
-  - slalom:v=8,pitch=0
+scenarios:  # the first is the screening scenario
   - slalom:v=10,pitch=0
+  - slalom:v=8,pitch=0
   - slalom:v=12,pitch=0
   - slalom:v=10,pitch=5
   - slalom:v=10,pitch=-5
-solver: {}
+# The search is the paper's; how a design is judged is ours. A TO is bounded by 200 iterations and
+# one attempt, as in the quick preset (its successful solves needed at most 137): a design that
+# cannot fly otherwise costs two attempts of 500 iterations per scenario, 20-80 s each.
+solver: {max_iterations: 200, retry: false}
 warm_start: true
+# A design that cannot fly level at any speed (morphdrone trim) is judged failed without a TO
+# (42 of 100 random designs of this space; none of them flew: docs/codesign.md).
+precheck: true
+# Each new design flies the first scenario (the nominal slalom, listed first) before the others;
+# one that fails it counts as failing all five.
+screening: true
 failure_value: 1000000.0
 design_space:
   x: {min: -0.4, max: -0.1, step: 0.05}
