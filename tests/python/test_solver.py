@@ -155,9 +155,9 @@ def test_restoration_limit_ends_an_impossible_mission_early():
         solve(design, far, SolveOptions(max_restoration_iterations=-1))
 
 
-def test_initial_path_goes_around_a_sphere_on_the_straight_line():
+def test_initial_path_goes_over_a_sphere_on_the_straight_line():
     """A sphere centred on the straight line between start and checkpoint: the start path (after
-    one iteration) already passes beside it, not through it."""
+    one iteration) already passes it, not through it."""
     design = load_example(DESIGN)
     sc = straight(
         knots=40, end=40.0, tolerance=0.5, obstacles=(Sphere(np.array([20.0, 0, 0]), 3.0),)
@@ -165,6 +165,13 @@ def test_initial_path_goes_around_a_sphere_on_the_straight_line():
     tr = solve(design, sc, SolveOptions(max_iterations=1, retry=False))
     distance = np.linalg.norm(tr.position - np.array([[20.0], [0], [0]]), axis=0)
     assert distance.min() > 3.0, distance.min()
+    # over it (a winged drone climbs by pitching; going round needs a bank in and out), and in
+    # the retry under it
+    k = int(np.argmin(np.abs(tr.position[0] - 20.0)))
+    assert tr.position[2, k] > 3.0 and abs(tr.position[1, k]) < 0.5, tr.position[:, k]
+    retried = solve(design, sc, SolveOptions(max_iterations=1, retry=True))
+    assert retried.attempts == 2
+    assert retried.position[2, k] < -3.0 and abs(retried.position[1, k]) < 0.5
 
 
 def test_published_opt1_flies_the_slalom_around_its_obstacles(reference_dir):
