@@ -214,13 +214,16 @@ def flight_envelope(
     """Trims of a design (a Design, ModelDescription or Model) over `speeds` (default 4 m/s to
     the speed limit in 1 m/s steps). With `stop_at_first` it ends at the first speed that trims
     (trying them from the middle of the range outwards), which is all a yes/no check needs."""
+    if speeds is not None and len(speeds) == 0:
+        raise ValueError("trim: no speeds given")
     environment = environment or ModelEnvironment()
     model = design if isinstance(design, Model) else Model(design, environment)
     t = _Trimmer(model, environment.gravity)
     if speeds is None:
         speeds = np.arange(4.0, float(model.description.speed_limit) + 1e-9, 1.0)
     speeds = [float(v) for v in speeds]
-    order = sorted(speeds, key=lambda v: abs(v - 10.0)) if stop_at_first else speeds
+    middle = 0.5 * (min(speeds) + max(speeds)) if speeds else 0.0
+    order = sorted(speeds, key=lambda v: abs(v - middle)) if stop_at_first else speeds
     env = FlightEnvelope(design=model.description.name)
     start = None
     for v in order:  # each speed starts from the trim at the previous one

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from morphdrone.codesign import RunConfig
 from morphdrone.codesign.config import CodesignError
-from morphdrone.codesign.evaluate import Candidate, solve_candidate
+from morphdrone.codesign.evaluate import Candidate, mission_speeds, solve_candidate
 from morphdrone.design import load_example
 from morphdrone.design.catalogs import load_propulsion_units
 from morphdrone.model import Model
@@ -75,16 +75,13 @@ def test_a_drone_that_cannot_fly_level_is_found_quickly_and_says_why():
     assert any(k in env.reason() for k in ("force along", "pitching moment", "angle of attack"))
 
 
-def test_stop_at_first_ends_at_the_first_speed_that_trims():
-    env = flight_envelope(load_example("twist"), stop_at_first=True)
-    assert env.feasible and len(env.trims) == 1 and env.trims[0].speed == 10.0
-
-
 def test_bad_inputs():
     model = Model(load_example("twist"))
     for bad in (0.0, -3.0, math.nan, math.inf):
         with pytest.raises(ValueError, match="speed must be a finite number > 0"):
             steady_flight(model, bad)
+    with pytest.raises(ValueError, match="no speeds"):
+        flight_envelope(model, speeds=[])
     from morphdrone.design import load_builtin
 
     with pytest.raises(ValueError, match="only morphing-wing designs"):
@@ -110,14 +107,34 @@ def test_trim_command(tmp_path):
     assert bad.returncode == 2 and "--speeds must be numbers > 0" in bad.stderr
 
 
-def test_precheck_judges_a_grounded_design_without_a_solve():
+def test_stop_at_first_ends_at_the_first_speed_that_trims():
+    env = flight_envelope(load_example("twist"), stop_at_first=True)  # 4..25 m/s: 14 first
+    assert env.feasible and len(env.trims) == 1 and env.trims[0].speed == 14.0
+    env = flight_envelope(load_example("twist"), speeds=[8.0, 9.0, 10.0], stop_at_first=True)
+    assert env.feasible and [t.speed for t in env.trims] == [9.0]  # the middle first
+
+
+def test_mission_speeds():
+    assert mission_speeds(load_scenario("slalom:v=10,pitch=0")) == (8.0, 12.0)
+    assert mission_speeds(load_scenario("slalom:v=8,pitch=0")) == (6.0, 12.0)
+    # the validation family's soft body-velocity target (10 m/s) counts too
+    assert mission_speeds(load_scenario("validation:d=30,gamma=0,r=0,v=12,pitch=0")) == (8.0, 14.0)
+
+
+def test_precheck_judges_designs_that_cannot_fly_the_mission_level_without_a_solve():
     scenario = load_scenario("slalom:v=10,pitch=0")
     options = {"evaluator": "solver", "warm_start": False, "precheck": True,
                "solver": {"max_iterations": 200, "retry": False}}  # fmt: skip
     out = solve_candidate(Candidate(grounded()), scenario, options)
     assert out["success"] is False and out["prechecked"] is True
-    assert out["status"].startswith("not flown: no steady level flight between 4 and 25 m/s")
+    assert out["status"].startswith("not flown: no steady level flight between 8 and 12 m/s")
     assert "iterations" not in out  # no trajectory optimisation ran
+    # a small wing that trims only fast (22-25 m/s), not at the slalom's 8-12 m/s
+    d = load_example("twist")
+    fast = dataclasses.replace(d, wing=dataclasses.replace(d.wing, chord=0.1, aspect_ratio=2.0))
+    assert flight_envelope(fast, speeds=[12.0, 23.0]).speeds == [23.0]
+    out = solve_candidate(Candidate(fast), scenario, options)
+    assert out["prechecked"] is True and "between 8 and 12 m/s" in out["status"]
     # a design that flies level is flown as usual
     out = solve_candidate(Candidate(load_example("twist")), scenario, options)
     assert out["success"] is True and "prechecked" not in out and out["iterations"] > 0

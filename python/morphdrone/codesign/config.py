@@ -10,8 +10,8 @@
     warm_start: true            # start a child's solve from a parent's trajectory
     screening: false            # true: fly the first scenario first; a design that fails it is
                                 # not flown through the others, which count as failed
-    precheck: false             # true: a design that cannot fly level at any speed (trim) is
-                                # judged failed without trajectory optimisation
+    precheck: false             # true: a design that cannot fly level (trim) at the mission's
+                                # speeds +- 2 m/s is judged failed without trajectory optimisation
     initial_designs: [twist]    # built-in names or design YAML files in generation 0 (the rest
                                 # random); each must lie in the design space
     failure_value: 1.0e6        # energy and time of a failed scenario

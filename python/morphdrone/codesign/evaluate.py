@@ -15,6 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from morphdrone.design import Design
 
 G = 9.81
@@ -112,20 +114,40 @@ def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]
     return out
 
 
-_LEVEL_FLIGHT: dict[tuple, str] = {}  # per worker process: (design id, environment) -> reason
+_LEVEL_FLIGHT: dict[tuple, str] = {}  # per worker process: (design, environment, speeds) -> why
+
+# How far from the mission's speeds (initial speed, velocity targets) a trim may lie. On the paper
+# preset's first four generations every design that flew the nominal slalom (61) trimmed within
+# 10 +- 0 m/s, while 55 of the 152 that failed it and trim somewhere trim only beyond 10 +- 2.
+PRECHECK_SPEED_MARGIN = 2.0
+
+
+def mission_speeds(scenario: Any) -> tuple[float, float]:
+    """The range of speeds a mission flies at: its initial speed and the speeds of its
+    checkpoints' velocity targets, widened by PRECHECK_SPEED_MARGIN (at least 1 m/s)."""
+    speeds = [float(np.linalg.norm(scenario.initial.velocity))]
+    for c in scenario.checkpoints:
+        if c.velocity is not None:
+            speeds.append(float(np.linalg.norm(c.velocity.value)))
+    lo = max(1.0, min(speeds) - PRECHECK_SPEED_MARGIN)
+    return lo, max(speeds) + PRECHECK_SPEED_MARGIN
 
 
 def cannot_fly_level(design: Design, scenario: Any) -> str:
-    """Why the design cannot fly steady level flight at any speed in the scenario's environment
-    (morphdrone.trim), or "" when it can. Computed once per design and environment in a worker."""
+    """Why the design cannot fly steady level flight at the mission's speeds (mission_speeds, by
+    1 m/s) in the scenario's environment (morphdrone.trim), or "" when it can. Computed once per
+    design, environment and speed range in a worker."""
     from morphdrone.model.parameters import Environment
     from morphdrone.trim import flight_envelope
 
     e = scenario.environment
     env = Environment(e.gravity, tuple(e.wind), e.air_density, e.air_viscosity)
-    key = (design.design_id(), env)
+    lo, hi = mission_speeds(scenario)
+    key = (design.design_id(), env, lo, hi)
     if key not in _LEVEL_FLIGHT:
-        _LEVEL_FLIGHT[key] = flight_envelope(design, environment=env, stop_at_first=True).reason()
+        speeds = np.arange(math.ceil(lo), math.floor(hi) + 1e-9, 1.0)
+        envelope = flight_envelope(design, speeds=speeds, environment=env, stop_at_first=True)
+        _LEVEL_FLIGHT[key] = envelope.reason()
     return _LEVEL_FLIGHT[key]
 
 

@@ -17,8 +17,9 @@ scenarios:  # the first is the screening scenario
 # cannot fly otherwise costs two attempts of 500 iterations per scenario, 20-80 s each.
 solver: {max_iterations: 200, retry: false}
 warm_start: true
-# A design that cannot fly level at any speed (morphdrone trim) is judged failed without a TO
-# (42 of 100 random designs of this space; none of them flew: docs/codesign.md).
+# A design that cannot fly level at the mission's speeds +- 2 m/s (morphdrone trim) is judged
+# failed without a TO (docs/codesign.md: none of the designs so judged flew, and every design
+# that flew trims there).
 precheck: true
 # Each new design flies the first scenario (the nominal slalom, listed first) before the others;
 # one that fails it counts as failing all five.
