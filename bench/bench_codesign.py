@@ -253,9 +253,12 @@ def part_preset(args: argparse.Namespace, tmp: Path) -> None:
     later = [r.wall_time for r in res.history[1:]]
     if later:
         proj = res.history[0].wall_time + med(later) * full
+        last = res.history[0].wall_time + later[-1] * full
         print(f"  projected {args.preset} preset ({full} generations): {proj / 3600:.1f} h "
               f"(generation 0 {res.history[0].wall_time:.0f} s + {full} x median later "
-              f"{med(later):.0f} s); load {load()}")  # fmt: skip
+              f"{med(later):.0f} s), {last / 3600:.1f} h at the last generation's "
+              f"{later[-1]:.0f} s (generations grow dearer while more designs fly); "
+              f"load {load()}")  # fmt: skip
     s = res.extra
     print(f"  {s['solves']} solves, {s['failed_solves']} failed, front "
           f"{[(round(e, 1), round(t, 2)) for e, t, _ in res.history[-1].front][:5]}")  # fmt: skip
