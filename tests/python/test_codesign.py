@@ -154,7 +154,7 @@ def test_presets():
     assert quick.population % 4 == 0 and quick.population <= 24 and quick.generations <= 6
     assert set(quick.scenarios) == set(paper.scenarios) and quick.design_space == paper.design_space
     # screening on the nominal slalom, and a first generation that holds designs that fly
-    assert quick.screening and quick.scenarios[0] == "slalom:v=10,pitch=0"
+    assert quick.screening and quick.precheck and quick.scenarios[0] == "slalom:v=10,pitch=0"
     assert quick.initial_designs == ("twist", "sweep_twist", "dihedral_sweep_twist")
 
 

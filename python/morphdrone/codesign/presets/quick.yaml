@@ -21,6 +21,9 @@ warm_start: true
 # Most random designs cannot fly: each is flown through the first scenario alone, and only those
 # that fly it go on to the other four (a design that fails it counts as failing all five).
 screening: true
+# A design that cannot fly level at the mission's speeds +- 2 m/s (morphdrone trim) is judged
+# failed without a TO (docs/codesign.md).
+precheck: true
 # Generation 0 starts from the three shipped examples (which fly these missions) and 21 random
 # designs: random designs of this space rarely fly the slalom (0 of 24 with seed 1), and a search
 # with no design that flies has no front to improve.
