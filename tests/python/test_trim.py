@@ -144,7 +144,7 @@ def test_precheck_run_file_key():
     cfg = RunConfig.from_dict({"preset": "quick", "precheck": True})
     assert cfg.precheck and cfg.sweep_options()["precheck"] is True
     assert RunConfig.from_dict(cfg.to_dict()).precheck
-    off = RunConfig.from_dict({"preset": "quick"})
+    off = RunConfig.from_dict({"preset": "quick", "precheck": False})
     assert "precheck" not in off.sweep_options() and "precheck" not in off.to_dict()
     with pytest.raises(CodesignError, match="precheck"):
         RunConfig.from_dict({"preset": "quick", "precheck": "sometimes"})
