@@ -836,8 +836,9 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
       result.status_text = "Ipopt initialisation failed (bad option?)";
       break;
     }
-    if (attempt > 0) {  // retry from our guess (after a warm start), under spheres this time
-      start = initial_guess(t, model, scenario, limits, /*over_spheres=*/false);
+    if (attempt > 0) {  // retry from our guess: after a warm start the usual one, else the one
+                        // bent under the spheres the path runs through
+      start = initial_guess(t, model, scenario, limits, /*over_spheres=*/!start_from_guess);
       start_from_guess = true;
     }
     Ipopt::SmartPtr<Nlp> nlp = new Nlp(t, start);
