@@ -15,7 +15,10 @@ scenarios:  # the first is the screening scenario
 # The search is the paper's; how a design is judged is ours. A TO is bounded by 200 iterations and
 # one attempt, as in the quick preset (its successful solves needed at most 137): a design that
 # cannot fly otherwise costs two attempts of 500 iterations per scenario, 20-80 s each.
-solver: {max_iterations: 200, retry: false}
+# An attempt also ends after 30 iterations in a row in restoration (where a design that cannot
+# fly spends its budget): on the paper preset's first 4 generations the same 635 solves and
+# front in 19% less time; on the quick preset the same front (docs/codesign.md).
+solver: {max_iterations: 200, retry: false, max_restoration_iterations: 30}
 warm_start: true
 # A design that cannot fly level at the mission's speeds +- 2 m/s (morphdrone trim) is judged
 # failed without a TO (docs/codesign.md: none of the designs so judged flew, and every design

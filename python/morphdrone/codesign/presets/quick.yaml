@@ -14,9 +14,12 @@ scenarios:  # the first is the screening scenario
   - slalom:v=10,pitch=-5
 # Bounded by iterations rather than CPU time, so that a loaded machine gives the same results,
 # and one attempt: most random designs cannot fly the slalom and would otherwise cost 2 x 60 s of
-# CPU time each. The flying examples and the paper's opt1-3 need 40-125 iterations (opt4 with our
-# aero models ~490: such designs are lost to the quick preset, not to the paper one).
-solver: {max_iterations: 200, retry: false}
+# CPU time each. The flying examples need 40-125 iterations, opt1-opt4 29-180 on these five
+# scenarios (bench/bench_options.py, docs/optimiser.md).
+# An attempt also ends after 30 iterations in a row in restoration (where a design that cannot
+# fly spends its budget): on the paper preset's first 4 generations the same 635 solves and
+# front in 19% less time; on the quick preset the same front (docs/codesign.md).
+solver: {max_iterations: 200, retry: false, max_restoration_iterations: 30}
 warm_start: true
 # Most random designs cannot fly: each is flown through the first scenario alone, and only those
 # that fly it go on to the other four (a design that fails it counts as failing all five).
