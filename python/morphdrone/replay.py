@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .model import Model
-from .model.parameters import Environment as ModelEnvironment
+from .solver import model_environment
 
 
 @dataclass
@@ -49,9 +49,7 @@ def _quat_rate(q: np.ndarray, w_body: np.ndarray) -> np.ndarray:
 
 def replay(design, scenario, trajectory, step: float = 1e-3) -> Replay:
     """Fly `trajectory`'s thrust and joint motion open loop from its initial state with RK4."""
-    env = scenario.environment
-    model = Model(design, ModelEnvironment(env.gravity, tuple(env.wind), env.air_density,
-                                           env.air_viscosity))  # fmt: skip
+    model = Model(design, model_environment(scenario))
     nj = model.n_joints
     t_knots = np.asarray(trajectory.time)
     thrust = np.asarray(trajectory.thrust)

@@ -309,6 +309,12 @@ def core_scenario(scenario):
     return s
 
 
+def model_environment(scenario) -> ModelEnvironment:
+    """The model's environment (gravity, wind, air) of a scenario."""
+    e = scenario.environment
+    return ModelEnvironment(e.gravity, tuple(e.wind), e.air_density, e.air_viscosity)
+
+
 def solve(
     design,
     scenario,
@@ -327,9 +333,7 @@ def solve(
     if isinstance(scenario, str):
         scenario = load_scenario(scenario)
     if model is None:
-        env = scenario.environment
-        model = Model(design, ModelEnvironment(env.gravity, tuple(env.wind), env.air_density,
-                                               env.air_viscosity))  # fmt: skip
+        model = Model(design, model_environment(scenario))
     desc = model.description
     opts = _core.SolveOptions()
     psi = options.controller_weight or desc.controller_weight

@@ -30,7 +30,6 @@ import numpy as np
 
 from .model import Model
 from .model.knot import knot_variable_sizes, output_sizes, previous_variable_sizes
-from .model.parameters import Environment as ModelEnvironment
 
 # a trim holds when the force residuals are below this fraction of the weight (and the moment
 # below it times weight x chord) and no limit is exceeded
@@ -92,7 +91,7 @@ class _Trimmer:
     """The knot function of one model set up for level flight; unknowns are pitch, thrust and
     the per-wing joint positions."""
 
-    def __init__(self, model: Model, gravity: float):
+    def __init__(self, model: Model):
         from . import _core
 
         desc = model.description
@@ -114,7 +113,7 @@ class _Trimmer:
         self.torque_limit = np.array([j.servomotor.torque_limit for j in joints])
         self.thrust_limit = float(desc.propulsion.thrust_limit)
         self.alpha = np.radians([b.alpha_limits for b in desc.aero_bodies])
-        self.weight = float(desc.total_mass() * gravity)
+        self.weight = float(desc.total_mass() * model.environment.gravity)
         self.chord = max(float(desc.aero_bodies[1].chord), 0.05)
 
     def state(self, speed: float, z: np.ndarray) -> np.ndarray:
@@ -172,7 +171,7 @@ def steady_flight(
 
     if not (math.isfinite(speed) and speed > 0):
         raise ValueError(f"trim: speed must be a finite number > 0, got {speed!r}")
-    t = trimmer or _Trimmer(model, ModelEnvironment().gravity)
+    t = trimmer or _Trimmer(model)
     lo = np.concatenate([[-0.5, 0.0], t.s_lo])
     hi = np.concatenate([[0.5, t.thrust_limit], t.s_hi])
     best = None
@@ -212,13 +211,13 @@ def flight_envelope(
     design, speeds=None, environment=None, stop_at_first: bool = False
 ) -> FlightEnvelope:
     """Trims of a design (a Design, ModelDescription or Model) over `speeds` (default 4 m/s to
-    the speed limit in 1 m/s steps). With `stop_at_first` it ends at the first speed that trims
+    the speed limit in 1 m/s steps), in `environment` (a model.Environment; default or, for a
+    Model, its own). With `stop_at_first` it ends at the first speed that trims
     (trying them from the middle of the range outwards), which is all a yes/no check needs."""
     if speeds is not None and len(speeds) == 0:
         raise ValueError("trim: no speeds given")
-    environment = environment or ModelEnvironment()
     model = design if isinstance(design, Model) else Model(design, environment)
-    t = _Trimmer(model, environment.gravity)
+    t = _Trimmer(model)
     if speeds is None:
         speeds = np.arange(4.0, float(model.description.speed_limit) + 1e-9, 1.0)
     speeds = [float(v) for v in speeds]

@@ -17,7 +17,6 @@ from morphdrone.codesign.evaluate import Candidate, mission_speeds, solve_candid
 from morphdrone.design import load_example
 from morphdrone.design.catalogs import load_propulsion_units
 from morphdrone.model import Model
-from morphdrone.model.parameters import Environment
 from morphdrone.scenarios import load_scenario
 from morphdrone.trim import TRIM_TOLERANCE, _Trimmer, flight_envelope, steady_flight
 
@@ -34,7 +33,7 @@ def grounded():
 
 def test_twist_trims_at_cruise_with_balanced_forces_and_limits_held():
     model = Model(load_example("twist"))
-    t = _Trimmer(model, Environment().gravity)
+    t = _Trimmer(model)
     trim = steady_flight(model, 10.0, t)
     assert trim.feasible and trim.limiting == "" and trim.residual == 0.0
     # the knot function at the trim: forces along x and z and the pitching moment balanced

@@ -117,8 +117,8 @@ def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]
 _LEVEL_FLIGHT: dict[tuple, str] = {}  # per worker process: (design, environment, speeds) -> why
 
 # How far from the mission's speeds (initial speed, velocity targets) a trim may lie. On the paper
-# preset's first four generations every design that flew the nominal slalom (61) trimmed within
-# 10 +- 0 m/s, while 55 of the 152 that failed it and trim somewhere trim only beyond 10 +- 2.
+# preset's first four generations every design that flew the nominal slalom (61) trimmed at 10
+# m/s, while 55 of the 152 that failed it (and trim somewhere) trim only outside 8-12 m/s.
 PRECHECK_SPEED_MARGIN = 2.0
 
 
@@ -137,11 +137,10 @@ def cannot_fly_level(design: Design, scenario: Any) -> str:
     """Why the design cannot fly steady level flight at the mission's speeds (mission_speeds, by
     1 m/s) in the scenario's environment (morphdrone.trim), or "" when it can. Computed once per
     design, environment and speed range in a worker."""
-    from morphdrone.model.parameters import Environment
+    from morphdrone.solver import model_environment
     from morphdrone.trim import flight_envelope
 
-    e = scenario.environment
-    env = Environment(e.gravity, tuple(e.wind), e.air_density, e.air_viscosity)
+    env = model_environment(scenario)
     lo, hi = mission_speeds(scenario)
     key = (design.design_id(), env, lo, hi)
     if key not in _LEVEL_FLIGHT:

@@ -26,7 +26,8 @@ class Model:
         if not isinstance(desc, ModelDescription) and not hasattr(desc, "control_joints"):
             desc = desc.to_description()
         self.description = desc
-        self.parameters = pack(desc, environment)
+        self.environment = environment or Environment()
+        self.parameters = pack(desc, self.environment)
         if getattr(desc, "kind", "morphing") == "fixed_wing":
             self.core = _core.Model.fixed_wing(self.parameters)
         else:
