@@ -83,7 +83,8 @@ def config(args: argparse.Namespace, **over) -> RunConfig:
 def part_throughput(args: argparse.Namespace, tmp: Path) -> None:
     cfg = config(args)
     print(f"\n[throughput] population {cfg.population} x {cfg.generations} generations, "
-          f"scenario {args.scenario}, 2 local workers, warm start on")  # fmt: skip
+          f"scenario {args.scenario}, 2 local workers, warm start "
+          f"{'on' if cfg.warm_start else 'off'}")  # fmt: skip
     res = run_codesign(cfg, tmp / "throughput", workers=2, progress=args.progress)
     rows = ResultStore(tmp / "throughput" / "results.sqlite").results()
     s = res.extra

@@ -7,7 +7,7 @@
     seed: 1
     scenarios: [slalom:v=8,pitch=0, ...]   # built-in names or scenario YAML files
     solver: {max_cpu_time: 60}             # any SolveOptions field
-    warm_start: true            # start a child's solve from a parent's trajectory
+    warm_start: false           # true: start a child's solve from a parent's trajectory
     screening: false            # true: fly the first scenario first; a design that fails it is
                                 # not flown through the others, which count as failed
     precheck: false             # true: a design that cannot fly level (trim) at the mission's
@@ -90,7 +90,7 @@ class RunConfig:
     seed: int = 1
     scenarios: tuple[str, ...] = ()
     solver: dict[str, Any] = field(default_factory=dict)
-    warm_start: bool = True
+    warm_start: bool = False
     screening: bool = False
     precheck: bool = False
     initial_designs: tuple[str, ...] = ()
@@ -231,7 +231,7 @@ class RunConfig:
             SolveOptions(**solver).validate()
         except (TypeError, ValueError) as exc:
             raise CodesignError(f"solver: {exc}") from exc
-        warm = _bool(merged.get("warm_start", True), "warm_start")
+        warm = _bool(merged.get("warm_start", False), "warm_start")
         screening = _bool(merged.get("screening", False), "screening")
         precheck = _bool(merged.get("precheck", False), "precheck")
         initial = merged.get("initial_designs") or []

@@ -19,7 +19,11 @@ scenarios:  # the first is the screening scenario
 # fly spends its budget): on the paper preset's first 4 generations the same 635 solves and
 # front in 19% less time; on the quick preset the same front (docs/codesign.md).
 solver: {max_iterations: 200, retry: false, max_restoration_iterations: 30}
-warm_start: true
+# Children are solved cold, from our initial guess, not from a parent's trajectory: replayed on
+# 60 warm-started solves of an earlier paper-preset run, cold took 131 s against 163 s with the
+# same 45 successes (bench/bench_warm_start.py), and the paper preset's generations 4-7 took
+# 27 % less (docs/codesign.md). A design's result then no longer depends on its parents.
+warm_start: false
 # A design that cannot fly level at the mission's speeds +- 2 m/s (morphdrone trim) is judged
 # failed without a TO (docs/codesign.md: none of the designs so judged flew, and every design
 # that flew trims there).

@@ -20,7 +20,11 @@ scenarios:  # the first is the screening scenario
 # fly spends its budget): on the paper preset's first 4 generations the same 635 solves and
 # front in 19% less time; on the quick preset the same front (docs/codesign.md).
 solver: {max_iterations: 200, retry: false, max_restoration_iterations: 30}
-warm_start: true
+# Children are solved cold, from our initial guess, not from a parent's trajectory: replayed on
+# 60 warm-started solves of an earlier paper-preset run, cold took 131 s against 163 s with the
+# same 45 successes (bench/bench_warm_start.py), and the paper preset's generations 4-7 took
+# 27 % less (docs/codesign.md). A design's result then no longer depends on its parents.
+warm_start: false
 # Most random designs cannot fly: each is flown through the first scenario alone, and only those
 # that fly it go on to the other four (a design that fails it counts as failing all five).
 screening: true
