@@ -334,6 +334,39 @@ def test_screening_skips_the_other_scenarios_of_designs_that_fail_the_first(tmp_
     assert _ReportingStore(screened / "results.sqlite", screening=True).missing(keys, ohash) == []
 
 
+def test_screening_all_stops_a_design_at_its_first_failed_scenario(tmp_path):
+    # the surrogate fails designs that stall above the initial speed: those stalling between
+    # 7 and 10 m/s fly the first and third scenarios and fail the second
+    three = [SCENARIO, "validation:d=40,gamma=0,r=0,v=7,pitch=0",
+             "validation:d=50,gamma=0,r=0,v=10,pitch=0"]  # fmt: skip
+    runs = {}
+    for mode in (True, "all"):
+        out = tmp_path / str(mode)
+        run_codesign(RunConfig.from_dict(surrogate_config(scenarios=three, screening=mode)), out,
+                     workers=1, progress=False)  # fmt: skip
+        with ResultStore(out / "results.sqlite") as store:
+            by_design: dict = {}
+            for r in store.results():
+                by_design.setdefault(r["design_id"], {})[r["scenario_id"]] = r
+        runs[mode] = by_design
+    first, second, third = (load_scenario(s).scenario_id() for s in three)
+    stopped = 0
+    for mode, by_design in runs.items():
+        for results in by_design.values():
+            if not results[first]["success"] or results[second]["success"]:
+                continue
+            # failed the second scenario after flying the first
+            if mode == "all":
+                assert results[third]["extra"].get("skipped")
+                assert second in results[third]["status"]
+                stopped += 1
+            else:  # screening on the first scenario only: the third is flown
+                assert results[third]["success"]
+    assert stopped > 0
+    with pytest.raises(CodesignError, match="screening must be true"):
+        RunConfig.from_dict(surrogate_config(screening="second"))
+
+
 def test_dask_scheduler_same_front(tmp_path, reference_run):
     # in-process workers: Dask draws from the global `random` while the search runs; the
     # search keeps its own random state, so the front is the same

@@ -9,7 +9,9 @@
     solver: {max_cpu_time: 60}             # any SolveOptions field
     warm_start: false           # true: start a child's solve from a parent's trajectory
     screening: false            # true: fly the first scenario first; a design that fails it is
-                                # not flown through the others, which count as failed
+                                # not flown through the others, which count as failed. all: fly
+                                # the scenarios one after the other in the listed order; a design
+                                # is not flown through the scenarios after one it fails
     precheck: false             # true: a design that cannot fly level (trim) at the mission's
                                 # speeds +- 2 m/s is judged failed without trajectory optimisation
     initial_designs: [twist]    # built-in names or design YAML files in generation 0 (the rest
@@ -91,7 +93,7 @@ class RunConfig:
     scenarios: tuple[str, ...] = ()
     solver: dict[str, Any] = field(default_factory=dict)
     warm_start: bool = False
-    screening: bool = False
+    screening: bool | str = False  # False, True (the first scenario) or "all" (each in turn)
     precheck: bool = False
     initial_designs: tuple[str, ...] = ()
     failure_value: float = 1.0e6
@@ -232,7 +234,12 @@ class RunConfig:
         except (TypeError, ValueError) as exc:
             raise CodesignError(f"solver: {exc}") from exc
         warm = _bool(merged.get("warm_start", False), "warm_start")
-        screening = _bool(merged.get("screening", False), "screening")
+        screening = merged.get("screening", False)
+        if not isinstance(screening, bool) and screening != "all":
+            raise CodesignError(
+                f"screening must be true (the first scenario), false or all (each scenario in "
+                f"turn), got {screening!r}"
+            )
         precheck = _bool(merged.get("precheck", False), "precheck")
         initial = merged.get("initial_designs") or []
         if not isinstance(initial, list):

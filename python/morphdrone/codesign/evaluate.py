@@ -163,9 +163,9 @@ def surrogate(candidate: Candidate, scenario: Any, options: dict[str, Any]) -> d
     """A closed-form stand-in for the trajectory optimisation, to test and benchmark the search
     machinery in milliseconds. NOT a flight model: steady level flight at a speed set by psi
     between stall and the thrust limit, over the straight distance to the last checkpoint.
-    Deterministic; 'fails' when the drone cannot fly (stall speed above top speed). With the
-    environment variable MORPHDRONE_SURROGATE_RAISE set it raises instead (to test how the
-    search handles a broken installation)."""
+    Deterministic; 'fails' when the drone cannot fly (stall speed above top speed or above the
+    mission's initial speed). With the environment variable MORPHDRONE_SURROGATE_RAISE set it
+    raises instead (to test how the search handles a broken installation)."""
     if os.environ.get("MORPHDRONE_SURROGATE_RAISE"):
         raise RuntimeError("MORPHDRONE_SURROGATE_RAISE is set")
     delay = float(options.get("delay", 0.0))
@@ -184,6 +184,12 @@ def surrogate(candidate: Candidate, scenario: Any, options: dict[str, Any]) -> d
         return {
             "success": False,
             "status": "surrogate: stall speed above top speed",
+            "solve_time": delay,
+        }
+    if v_stall > float(np.linalg.norm(scenario.initial.velocity)):  # cannot fly the start
+        return {
+            "success": False,
+            "status": "surrogate: stall speed above the mission's initial speed",
             "solve_time": delay,
         }
     psi = d.controller_weight

@@ -310,10 +310,14 @@ class CodesignRun:
             phases = [tasks]
             if self.config.screening and len(self.scenario_ids) > 1:
                 first = self.scenario_ids[0]
-                phases = [[t for t in tasks if t.scenario_id == first],
-                          [t for t in tasks if t.scenario_id != first]]  # fmt: skip
+                if self.config.screening == "all":  # one scenario after the other
+                    phases = [[t for t in tasks if t.scenario_id == sid]
+                              for sid in self.scenario_ids]  # fmt: skip
+                else:
+                    phases = [[t for t in tasks if t.scenario_id == first],
+                              [t for t in tasks if t.scenario_id != first]]  # fmt: skip
             for phase, phase_tasks in enumerate(phases):
-                if phase == 1:
+                if phase >= 1:
                     phase_tasks = self._screen(phase_tasks)
                 if self.store.missing([(t.design_id, t.scenario_id) for t in phase_tasks],
                                       self.ohash):  # fmt: skip
@@ -347,17 +351,26 @@ class CodesignRun:
         return rec
 
     def _screen(self, tasks: list[Task]) -> list[Task]:
-        """The tasks of designs that flew the first scenario; for the others, each remaining
-        scenario is stored as failed without a solve (extra.skipped), so fitness, resume and the
-        store's record stay complete."""
-        first = self.scenario_ids[0]
+        """The tasks of designs that flew the scenarios screened before theirs (the first, or
+        with screening "all" every earlier one); for the others, the task's scenario is stored
+        as failed without a solve (extra.skipped), so fitness, resume and the store's record stay
+        complete."""
         keep = []
         for t in tasks:
-            r0 = self.store.get(t.design_id, first, self.ohash)
-            if r0 is None or r0["success"] or r0["extra"].get("error"):
-                keep.append(t)  # flew, or an evaluator error: not a verdict on the design
+            before = self.scenario_ids[:1]
+            if self.config.screening == "all":
+                before = self.scenario_ids[: self.scenario_ids.index(t.scenario_id)]
+            failed = None
+            for sid in before:
+                r = self.store.get(t.design_id, sid, self.ohash)
+                # flew, or an evaluator error (not a verdict on the design): go on
+                if r is not None and not r["success"] and not r["extra"].get("error"):
+                    failed = sid
+                    break
+            if failed is None:
+                keep.append(t)
             elif self.store.get(t.design_id, t.scenario_id, self.ohash) is None:
-                status = f"not flown: failed the screening scenario {first}"
+                status = f"not flown: failed the screening scenario {failed}"
                 self.store.put(t.design_id, t.scenario_id, self.ohash,
                                {"success": False, "status": status, "skipped": True})  # fmt: skip
         return keep
