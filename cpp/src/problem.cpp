@@ -320,10 +320,17 @@ void Transcription::scaling(std::vector<double>& x_scale, std::vector<double>& g
 }
 
 std::string Transcription::describe_constraint(int i) const {
+  if (i < 0 || i >= n_constraints()) return "no constraint row " + std::to_string(i);
   if (i < static_cast<int>(direct_.size()))
     return "knot " + std::to_string(direct_[i].knot) + " output " + std::to_string(direct_[i].output);
-  const auto& c = constraint_composites_.at(i - direct_.size());
-  return "knot " + std::to_string(c.knot) + " obstacle on outputs " + std::to_string(c.outputs[0]);
+  const size_t composite = i - direct_.size();
+  if (composite < constraint_composites_.size()) {
+    const auto& c = constraint_composites_[composite];
+    return "knot " + std::to_string(c.knot) + " obstacle on outputs " + std::to_string(c.outputs[0]);
+  }
+  // the rows after the composites: dt_k = dt_(k-1) within a segment
+  const int k = time_step_links_[composite - constraint_composites_.size()];
+  return "knot " + std::to_string(k) + " time step equal to the previous knot's";
 }
 
 void Transcription::add_composite(Composite c, bool is_constraint, double lower, double upper) {

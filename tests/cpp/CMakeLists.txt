@@ -8,6 +8,8 @@ if(MORPHDRONE_IPOPT_PLUGIN_INCLUDE_DIRS)
     "${PROJECT_SOURCE_DIR}/cpp/src;${IPOPT_INCLUDE_DIRS};${MORPHDRONE_IPOPT_PLUGIN_INCLUDE_DIRS}"
     COMPILE_OPTIONS "-Wno-unused-parameter")
 endif()
+set_source_files_properties(test_problem.cpp PROPERTIES INCLUDE_DIRECTORIES
+  "${PROJECT_SOURCE_DIR}/cpp/src")
 target_link_libraries(morphdrone_tests PRIVATE morphdrone_core PkgConfig::IPOPT GTest::gtest GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(morphdrone_tests)
