@@ -6,12 +6,15 @@ generations: 100
 crossover_probability: 0.9
 mutation_probability: 1/15
 seed: 1
-scenarios:  # the first is the screening scenario
+# Flown in this order (screening: all): the nominal slalom, then the others by how often designs
+# that fly the nominal one fail them (in an 8-generation paper-preset run 108 of 136 such designs
+# failed pitch +5 deg, 40 pitch -5 deg, 40 at 12 m/s, 7 at 8 m/s). The order changes no fitness.
+scenarios:
   - slalom:v=10,pitch=0
-  - slalom:v=8,pitch=0
-  - slalom:v=12,pitch=0
   - slalom:v=10,pitch=5
   - slalom:v=10,pitch=-5
+  - slalom:v=12,pitch=0
+  - slalom:v=8,pitch=0
 # The search is the paper's; how a design is judged is ours. A TO is bounded by 200 iterations and
 # one attempt, as in the quick preset (its successful solves needed at most 137): a design that
 # cannot fly otherwise costs two attempts of 500 iterations per scenario, 20-80 s each.
@@ -28,9 +31,11 @@ warm_start: false
 # failed without a TO (docs/codesign.md: none of the designs so judged flew, and every design
 # that flew trims there).
 precheck: true
-# Each new design flies the first scenario (the nominal slalom, listed first) before the others;
-# one that fails it counts as failing all five.
-screening: true
+# The scenarios are flown one after the other over the generation's new designs; a design that
+# fails one is not flown through the later ones, which count as failed (a design that fails any
+# scenario is dominated by every design that flies all five). On the paper preset's generations
+# 4-8: 171-214 s per generation against 236-336 s screening on the first scenario only.
+screening: all
 failure_value: 1000000.0
 design_space:
   x: {min: -0.4, max: -0.1, step: 0.05}

@@ -6,12 +6,15 @@ generations: 6
 crossover_probability: 0.9
 mutation_probability: 1/15
 seed: 1
-scenarios:  # the first is the screening scenario
+# Flown in this order (screening: all): the nominal slalom, then the others by how often designs
+# that fly the nominal one fail them (in an 8-generation paper-preset run 108 of 136 such designs
+# failed pitch +5 deg, 40 pitch -5 deg, 40 at 12 m/s, 7 at 8 m/s). The order changes no fitness.
+scenarios:
   - slalom:v=10,pitch=0
-  - slalom:v=8,pitch=0
-  - slalom:v=12,pitch=0
   - slalom:v=10,pitch=5
   - slalom:v=10,pitch=-5
+  - slalom:v=12,pitch=0
+  - slalom:v=8,pitch=0
 # Bounded by iterations rather than CPU time, so that a loaded machine gives the same results,
 # and one attempt: most random designs cannot fly the slalom and would otherwise cost 2 x 60 s of
 # CPU time each. The flying examples need 40-125 iterations, opt1-opt4 29-180 on these five
@@ -25,9 +28,12 @@ solver: {max_iterations: 200, retry: false, max_restoration_iterations: 30}
 # same 45 successes (bench/bench_warm_start.py), and the paper preset's generations 4-7 took
 # 27 % less (docs/codesign.md). A design's result then no longer depends on its parents.
 warm_start: false
-# Most random designs cannot fly: each is flown through the first scenario alone, and only those
-# that fly it go on to the other four (a design that fails it counts as failing all five).
-screening: true
+# The scenarios are flown one after the other over the generation's new designs; a design that
+# fails one is not flown through the later ones, which count as failed (a design that fails any
+# scenario is dominated by every design that flies all five). On the paper preset's generations
+# 4-8: 171-214 s per generation against 236-336 s screening on the first scenario only; this
+# preset's small generations take as long either way (185 s against 181 s in all).
+screening: all
 # A design that cannot fly level at the mission's speeds +- 2 m/s (morphdrone trim) is judged
 # failed without a TO (docs/codesign.md).
 precheck: true
