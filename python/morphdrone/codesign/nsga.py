@@ -308,14 +308,13 @@ class CodesignRun:
         self.store.on_put = on_put
         try:
             phases = [tasks]
-            if self.config.screening and len(self.scenario_ids) > 1:
+            if self.config.screening == "all" and len(self.scenario_ids) > 1:
+                # one scenario after the other
+                phases = [[t for t in tasks if t.scenario_id == sid] for sid in self.scenario_ids]
+            elif self.config.screening and len(self.scenario_ids) > 1:  # the first, then the rest
                 first = self.scenario_ids[0]
-                if self.config.screening == "all":  # one scenario after the other
-                    phases = [[t for t in tasks if t.scenario_id == sid]
-                              for sid in self.scenario_ids]  # fmt: skip
-                else:
-                    phases = [[t for t in tasks if t.scenario_id == first],
-                              [t for t in tasks if t.scenario_id != first]]  # fmt: skip
+                phases = [[t for t in tasks if t.scenario_id == first],
+                          [t for t in tasks if t.scenario_id != first]]  # fmt: skip
             for phase, phase_tasks in enumerate(phases):
                 if phase >= 1:
                     phase_tasks = self._screen(phase_tasks)
