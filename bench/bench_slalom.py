@@ -80,8 +80,10 @@ def main() -> None:
     fitted = paper_models(Path(tmp.name)) if "paper" in args.aero and SHARED.exists() else {}
     print(f"scenario {args.scenario}, {args.repeats} solves each, medians")
     print("design | joints/wing | aero | linear solver | success | status | iterations | "
-          "wall [s] | in functions [s] | mission time [s] | energy [J] | "
+          "wall [s] | in functions [s] | in our LDL^T [s] (factorisations) | mission time [s] | "
+          "energy [J] | "
           "published: wall, time, energy")  # fmt: skip
+    print("---|" * 14)
     for name, design in designs(args.designs):
         for aero in args.aero:
             if aero == "paper":
@@ -99,11 +101,13 @@ def main() -> None:
                 last = runs[-1]
                 wall = statistics.median(r.solve_time for r in runs)
                 fun = statistics.median(r.function_time for r in runs)
+                lin = statistics.median(r.linear_solver_time for r in runs)
                 pub = PUBLISHED.get(name)
                 pub_text = f"{pub[0]:.1f} s, {pub[1]:.2f} s, {pub[2]:.1f} J" if pub else "-"
                 print(f"{name} | {len(design.joints)} | {aero} | {linear_solver} | "
                       f"{sum(r.success for r in runs)}/{len(runs)} | {last.status_text} | "
-                      f"{last.iterations} | {wall:.3f} | {fun:.3f} | {last.mission_time:.3f} | "
+                      f"{last.iterations} | {wall:.3f} | {fun:.3f} | {lin:.3f} ({last.factorizations}) | "
+                      f"{last.mission_time:.3f} | "
                       f"{last.energy:.1f} | {pub_text}", flush=True)  # fmt: skip
 
 

@@ -91,6 +91,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "analyze failed\n");
     return 1;
   }
+  // with the ordering known (what LdlSolver does for a pattern it has seen in this process)
+  morphdrone::SupernodalLdl known(relaxation);
+  const double known_analyze =
+      milliseconds([&] { analyzed = known.analyze(lower, supernodal.position()); });
 
   const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 1.0);
   Eigen::VectorXd x_simplicial, x_supernodal;
@@ -119,8 +123,8 @@ int main(int argc, char** argv) {
               supernodal.factor_multiply_adds() * 1e-6,
               supernodal.supernodal_multiply_adds() * 1e-6, supernodal.supernodes());
   std::printf("simplicial nnz(L) %ld\n", long(simplicial.matrixL().nestedExpression().nonZeros()));
-  std::printf("analyze ms: simplicial %.2f supernodal %.2f\n", simplicial_analyze,
-              supernodal_analyze);
+  std::printf("analyze ms: simplicial %.2f supernodal %.2f (with the ordering known %.2f)\n",
+              simplicial_analyze, supernodal_analyze, known_analyze);
   std::printf("factorize median ms over %d: simplicial %.3f supernodal %.3f (%.2fx)\n", repeats,
               median(factor_s), median(factor_n), median(factor_s) / median(factor_n));
   std::printf("solve median ms: simplicial %.3f supernodal %.3f (%.2fx)\n", median(solve_s),

@@ -143,6 +143,8 @@ PYBIND11_MODULE(_core, m) {
   MD_FIELD(attempts);
   MD_FIELD(solve_time);
   MD_FIELD(function_time);
+  MD_FIELD(linear_solver_time);
+  MD_FIELD(factorizations);
   MD_FIELD(objective);
   MD_FIELD(mission_time);
   MD_FIELD(energy);

@@ -10,11 +10,18 @@
 
 namespace morphdrone {
 
+// Where the linear solver's time went, added to by each solve.
+struct LdlStatistics {
+  int factorizations = 0;
+  double seconds = 0.0;  // analysis, factorisations and solves
+};
+
 // app.OptimizeTNLP(nlp) with the LDL^T solver in place of Ipopt's own linear solvers. The NLP's
 // equality and inequality constraint counts locate the multiplier rows. Throws
 // std::runtime_error when the build has no LDL^T solver.
 Ipopt::ApplicationReturnStatus optimize_with_ldl(Ipopt::IpoptApplication& app,
                                                  const Ipopt::SmartPtr<Ipopt::TNLP>& nlp,
-                                                 int n_equalities, int n_inequalities);
+                                                 int n_equalities, int n_inequalities,
+                                                 LdlStatistics* statistics = nullptr);
 
 }  // namespace morphdrone

@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
+#include <mutex>
 
 #include "IpAlgBuilder.hpp"
 #include "IpStdAugSystemSolver.hpp"
@@ -29,6 +32,50 @@ bool simplicial_requested() {
   return requested;
 }
 
+// The orderings computed so far in this process, by matrix pattern: a co-design solves thousands
+// of problems with a handful of patterns, and AMD takes about half of an analysis (opt4: 20 ms
+// with AMD, 8 ms with a known ordering).
+class OrderingCache {
+ public:
+  bool find(const Eigen::SparseMatrix<double>& lower, std::vector<int>& position) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const Entry& e : entries_)
+      if (same_pattern(e, lower)) {
+        position = e.position;
+        return true;
+      }
+    return false;
+  }
+  void add(const Eigen::SparseMatrix<double>& lower, const std::vector<int>& position) {
+    const int* outer = lower.outerIndexPtr();
+    const int* inner = lower.innerIndexPtr();
+    Entry e{std::vector<int>(outer, outer + lower.cols() + 1),
+            std::vector<int>(inner, inner + lower.nonZeros()), position};
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (entries_.size() >= kCapacity) entries_.pop_front();
+    entries_.push_back(std::move(e));
+  }
+
+ private:
+  static constexpr size_t kCapacity = 32;
+  struct Entry {
+    std::vector<int> outer, inner, position;
+  };
+  static bool same_pattern(const Entry& e, const Eigen::SparseMatrix<double>& lower) {
+    return e.outer.size() == static_cast<size_t>(lower.cols() + 1) &&
+           e.inner.size() == static_cast<size_t>(lower.nonZeros()) &&
+           std::equal(e.outer.begin(), e.outer.end(), lower.outerIndexPtr()) &&
+           std::equal(e.inner.begin(), e.inner.end(), lower.innerIndexPtr());
+  }
+  std::mutex mutex_;
+  std::deque<Entry> entries_;
+};
+
+OrderingCache& ordering_cache() {
+  static OrderingCache cache;
+  return cache;
+}
+
 // Developer hook for bench/cpp/bench_ldl: MORPHDRONE_DUMP_KKT=prefix writes the first matrix
 // this process factors (regularised, lower triangle) to prefix.mtx.
 void dump_once(const Eigen::SparseMatrix<double>& lower) {
@@ -45,16 +92,33 @@ void dump_once(const Eigen::SparseMatrix<double>& lower) {
       std::fprintf(out, "%ld %d %.17g\n", long(it.row()) + 1, c + 1, it.value());
   std::fclose(out);
 }
+// adds the wall time of its scope to statistics->seconds
+class ScopeTimer {
+ public:
+  explicit ScopeTimer(LdlStatistics* statistics)
+      : statistics_(statistics), start_(std::chrono::steady_clock::now()) {}
+  ~ScopeTimer() {
+    if (statistics_ != nullptr)
+      statistics_->seconds +=
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  LdlStatistics* statistics_;
+  std::chrono::steady_clock::time_point start_;
+};
+
 }  // namespace
 
-LdlSolver::LdlSolver(int n_equalities, int n_inequalities)
-    : n_equalities_(n_equalities), n_inequalities_(n_inequalities) {}
+LdlSolver::LdlSolver(int n_equalities, int n_inequalities, LdlStatistics* statistics)
+    : n_equalities_(n_equalities), n_inequalities_(n_inequalities), statistics_(statistics) {}
 
 bool LdlSolver::InitializeImpl(const Ipopt::OptionsList&, const std::string&) { return true; }
 
 Ipopt::ESymSolverStatus LdlSolver::InitializeStructure(Ipopt::Index dim, Ipopt::Index nonzeros,
                                                        const Ipopt::Index* ia,
                                                        const Ipopt::Index* ja) {
+  const ScopeTimer timer(statistics_);
   // The augmented system is [x, s, c, d] with dim = n_x + m_d + m_c + m_d.
   const int n_x = dim - n_equalities_ - 2 * n_inequalities_;
   if (n_x <= 0) return Ipopt::SYMSOLVER_FATAL_ERROR;
@@ -90,13 +154,21 @@ Ipopt::ESymSolverStatus LdlSolver::InitializeStructure(Ipopt::Index dim, Ipopt::
   values_.assign(nonzeros, 0.0);
   factor_ok_ = false;
   use_simplicial_ = simplicial_requested();
-  if (!use_simplicial_)
-    return supernodal_.analyze(matrix_) ? Ipopt::SYMSOLVER_SUCCESS : Ipopt::SYMSOLVER_FATAL_ERROR;
+  if (!use_simplicial_) {
+    std::vector<int> position;
+    if (ordering_cache().find(matrix_, position))
+      return supernodal_.analyze(matrix_, position) ? Ipopt::SYMSOLVER_SUCCESS
+                                                    : Ipopt::SYMSOLVER_FATAL_ERROR;
+    if (!supernodal_.analyze(matrix_)) return Ipopt::SYMSOLVER_FATAL_ERROR;
+    ordering_cache().add(matrix_, supernodal_.position());
+    return Ipopt::SYMSOLVER_SUCCESS;
+  }
   ldl_.analyzePattern(matrix_);
   return ldl_.info() == Eigen::Success ? Ipopt::SYMSOLVER_SUCCESS : Ipopt::SYMSOLVER_FATAL_ERROR;
 }
 
 Ipopt::ESymSolverStatus LdlSolver::factorize() {
+  if (statistics_ != nullptr) ++statistics_->factorizations;
   double* a = matrix_.valuePtr();
   std::fill(a, a + matrix_.nonZeros(), 0.0);
   for (size_t k = 0; k < position_.size(); ++k) a[position_[k]] += values_[k];
@@ -123,6 +195,7 @@ Ipopt::ESymSolverStatus LdlSolver::MultiSolve(bool new_matrix, const Ipopt::Inde
                                               const Ipopt::Index*, Ipopt::Index nrhs,
                                               double* rhs_vals, bool check_NegEVals,
                                               Ipopt::Index numberOfNegEVals) {
+  const ScopeTimer timer(statistics_);
   if (new_matrix || !factor_ok_) {
     const Ipopt::ESymSolverStatus status = factorize();
     if (status != Ipopt::SYMSOLVER_SUCCESS) return status;
@@ -145,11 +218,12 @@ bool ldl_solver_available() { return true; }
 
 Ipopt::ApplicationReturnStatus optimize_with_ldl(Ipopt::IpoptApplication& app,
                                                  const Ipopt::SmartPtr<Ipopt::TNLP>& nlp,
-                                                 int n_equalities, int n_inequalities) {
+                                                 int n_equalities, int n_inequalities,
+                                                 LdlStatistics* statistics) {
   // what OptimizeTNLP does, with Ipopt's "custom" linear solver: our LDL^T behind Ipopt's own
   // assembly of the augmented system (StdAugSystemSolver) and triplet-to-CSR conversion
   Ipopt::SmartPtr<Ipopt::SparseSymLinearSolverInterface> ldl =
-      new LdlSolver(n_equalities, n_inequalities);
+      new LdlSolver(n_equalities, n_inequalities, statistics);
   Ipopt::SmartPtr<Ipopt::SymLinearSolver> linear = new Ipopt::TSymLinearSolver(ldl, nullptr);
   Ipopt::SmartPtr<Ipopt::AugSystemSolver> augmented = new Ipopt::StdAugSystemSolver(*linear);
   Ipopt::SmartPtr<Ipopt::AlgorithmBuilder> builder = new Ipopt::AlgorithmBuilder(augmented);

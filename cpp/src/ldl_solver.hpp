@@ -21,6 +21,7 @@
 #include <Eigen/SparseCore>
 #include <vector>
 
+#include "ipopt_ldl.hpp"  // LdlStatistics
 #include "supernodal_ldl.hpp"
 
 // Ipopt's plug-in interface (not among the headers Ipopt 3.11 installs; see
@@ -32,7 +33,7 @@ namespace morphdrone {
 class LdlSolver final : public Ipopt::SparseSymLinearSolverInterface {
  public:
   // The NLP's equality and inequality constraint counts locate the multiplier rows.
-  LdlSolver(int n_equalities, int n_inequalities);
+  LdlSolver(int n_equalities, int n_inequalities, LdlStatistics* statistics = nullptr);
 
   bool InitializeImpl(const Ipopt::OptionsList& options, const std::string& prefix) override;
   Ipopt::ESymSolverStatus InitializeStructure(Ipopt::Index dim, Ipopt::Index nonzeros,
@@ -51,6 +52,7 @@ class LdlSolver final : public Ipopt::SparseSymLinearSolverInterface {
   Ipopt::ESymSolverStatus factorize();
 
   int n_equalities_, n_inequalities_;
+  LdlStatistics* statistics_;  // may be null
   int dim_ = 0, first_multiplier_row_ = 0;
   std::vector<double> values_;       // Ipopt writes the matrix here (its CSR order)
   std::vector<int> position_;        // Ipopt's entry k -> entry of matrix_

@@ -797,6 +797,7 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
   Trajectory result;
   const int attempts = options.retry ? 2 : 1;
   std::vector<double> best;
+  LdlStatistics linear_statistics;  // summed over the attempts
   for (int attempt = 0; attempt < attempts; ++attempt) {
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
     auto& o = *app->Options();
@@ -862,8 +863,11 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
       o.SetNumericValue("warm_start_slack_bound_push", 1e-6);
     }
     Ipopt::ApplicationReturnStatus status =
-        ldl ? optimize_with_ldl(*app, nlp, t.n_equalities(), t.n_constraints() - t.n_equalities())
+        ldl ? optimize_with_ldl(*app, nlp, t.n_equalities(), t.n_constraints() - t.n_equalities(),
+                                &linear_statistics)
             : app->OptimizeTNLP(nlp);
+    result.linear_solver_time = linear_statistics.seconds;
+    result.factorizations = linear_statistics.factorizations;
     result.attempts = attempt + 1;
     result.function_time += nlp->eval_seconds_;
     result.status = static_cast<int>(status);

@@ -76,31 +76,58 @@ std::vector<int> postorder(const std::vector<int>& parent) {
   return post;
 }
 
+bool lower_triangular(const Eigen::SparseMatrix<double>& lower) {
+  if (lower.rows() != lower.cols() || !lower.isCompressed()) return false;
+  const int* outer = lower.outerIndexPtr();
+  const int* inner = lower.innerIndexPtr();
+  for (int c = 0; c < lower.cols(); ++c)
+    for (int k = outer[c]; k < outer[c + 1]; ++k)
+      if (inner[k] < c) return false;
+  return true;
+}
+
 }  // namespace
 
 bool SupernodalLdl::analyze(const Eigen::SparseMatrix<double>& lower) {
   factored_ = false;
-  if (lower.rows() != lower.cols() || !lower.isCompressed()) return false;
-  const int n = static_cast<int>(lower.rows());
-  const int* outer = lower.outerIndexPtr();
-  const int* inner = lower.innerIndexPtr();
-  for (int c = 0; c < n; ++c)
-    for (int k = outer[c]; k < outer[c + 1]; ++k)
-      if (inner[k] < c) return false;
-  n_ = n;
-  input_nonzeros_ = lower.nonZeros();
-
+  if (!lower_triangular(lower)) return false;
   // The fill-reducing ordering exactly as SimplicialLDLT computes it, so that both factor the
   // same permuted matrix.
-  std::vector<int> amd_index(n);
+  const int n = static_cast<int>(lower.rows());
+  std::vector<int> position(n);
   if (n > 0) {
     Eigen::SparseMatrix<double> full;
     full = lower.selfadjointView<Eigen::Lower>();
     Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> inverse;
     Eigen::AMDOrdering<int>()(full, inverse);
     const Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> forward = inverse.inverse();
-    for (int i = 0; i < n; ++i) amd_index[i] = forward.indices()[i];
+    for (int i = 0; i < n; ++i) position[i] = forward.indices()[i];
   }
+  return analyze_ordered(lower, position);
+}
+
+bool SupernodalLdl::analyze(const Eigen::SparseMatrix<double>& lower,
+                            const std::vector<int>& position) {
+  factored_ = false;
+  if (!lower_triangular(lower)) return false;
+  const int n = static_cast<int>(lower.rows());
+  if (static_cast<int>(position.size()) != n) return false;
+  std::vector<char> seen(n, 0);
+  for (int p : position) {
+    if (p < 0 || p >= n || seen[p]) return false;
+    seen[p] = 1;
+  }
+  return analyze_ordered(lower, position);
+}
+
+bool SupernodalLdl::analyze_ordered(const Eigen::SparseMatrix<double>& lower,
+                                    const std::vector<int>& position) {
+  const int n = static_cast<int>(lower.rows());
+  const int* outer = lower.outerIndexPtr();
+  const int* inner = lower.innerIndexPtr();
+  n_ = n;
+  input_nonzeros_ = lower.nonZeros();
+
   // each entry as (row >= column) of the permuted matrix
   const int nnz = static_cast<int>(input_nonzeros_);
   std::vector<int> entry_row(nnz), entry_col(nnz), entry_tag(nnz);
@@ -130,16 +157,16 @@ bool SupernodalLdl::analyze(const Eigen::SparseMatrix<double>& lower) {
 
   // Postordering the elimination tree changes neither the fill nor the pivots, and makes every
   // supernode a range of consecutive columns.
-  permuted_entries(amd_index);
-  const std::vector<int> amd_parent = elimination_tree(n, upper_columns());
-  const std::vector<int> post = postorder(amd_parent);
+  permuted_entries(position);
+  const std::vector<int> ordered_parent = elimination_tree(n, upper_columns());
+  const std::vector<int> post = postorder(ordered_parent);
   std::vector<int> position_in_post(n);
   for (int k = 0; k < n; ++k) position_in_post[post[k]] = k;
   new_index_.resize(n);
-  for (int i = 0; i < n; ++i) new_index_[i] = position_in_post[amd_index[i]];
+  for (int i = 0; i < n; ++i) new_index_[i] = position_in_post[position[i]];
   std::vector<int> parent(n, -1);
   for (int a = 0; a < n; ++a)
-    if (amd_parent[a] != -1) parent[position_in_post[a]] = position_in_post[amd_parent[a]];
+    if (ordered_parent[a] != -1) parent[position_in_post[a]] = position_in_post[ordered_parent[a]];
   permuted_entries(new_index_);
   const Columns upper = upper_columns();
 

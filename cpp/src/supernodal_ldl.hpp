@@ -40,6 +40,11 @@ class SupernodalLdl {
   // The pattern of the lower triangle (column major, compressed, no entries above the diagonal;
   // diagonal entries may be missing). False on a non-square or not lower-triangular matrix.
   bool analyze(const Eigen::SparseMatrix<double>& lower);
+  // The same with a known ordering instead of AMD: position[i] = the place of row i in the
+  // elimination order, such as position() of an earlier analysis of the same pattern, which
+  // gives the same factor without computing AMD again. False when `position` is not a
+  // permutation of 0..n-1.
+  bool analyze(const Eigen::SparseMatrix<double>& lower, const std::vector<int>& position);
   // New values on the analysed pattern. False on a mismatched matrix or when a pivot is exactly
   // zero or not finite (the factor is then unusable).
   bool factorize(const Eigen::SparseMatrix<double>& lower);
@@ -48,6 +53,8 @@ class SupernodalLdl {
   bool solve(Eigen::Ref<Eigen::MatrixXd> rhs) const;
 
   int rows() const { return n_; }
+  // the place of each row in the elimination order (AMD, postordered)
+  const std::vector<int>& position() const { return new_index_; }
   int negative_pivots() const { return negative_pivots_; }
   const Eigen::VectorXd& pivots() const { return d_; }  // D, in the elimination order
   int supernodes() const { return static_cast<int>(first_column_.size()) - 1; }
@@ -60,6 +67,7 @@ class SupernodalLdl {
   double supernodal_multiply_adds() const { return supernodal_multiply_adds_; }
 
  private:
+  bool analyze_ordered(const Eigen::SparseMatrix<double>& lower, const std::vector<int>& position);
   bool factor_supernode(int s);
   void scatter_update(int s, int below);
 

@@ -90,9 +90,11 @@ _ARRAYS = (
 )  # fmt: skip
 _SCALARS = (
     "success", "status", "status_text", "iterations", "attempts", "solve_time", "function_time",
-    "objective",
+    "linear_solver_time", "factorizations", "objective",
     "mission_time", "energy", "propeller_energy", "max_violation",
 )  # fmt: skip
+
+_SCALAR_DEFAULTS = {"linear_solver_time": 0.0, "factorizations": 0}
 
 
 @dataclass
@@ -107,6 +109,8 @@ class Trajectory:
     attempts: int
     solve_time: float
     function_time: float
+    linear_solver_time: float  # in our LDL^T (0 with Ipopt's own linear solvers)
+    factorizations: int  # of the KKT matrix by our LDL^T, inertia corrections included
     objective: float
     mission_time: float
     energy: float
@@ -190,8 +194,8 @@ class Trajectory:
                 raise ValueError(f"{path}: not a morphdrone trajectory file ({TRAJECTORY_FORMAT})")
             kw = {n: f[n] for n in _ARRAYS}
             for n in _SCALARS:
-                v = f[n].item()
-                kw[n] = v
+                # files of morphdrone before 14 Dec 2026 lack the linear solver's figures
+                kw[n] = f[n].item() if n in f else _SCALAR_DEFAULTS[n]
             meta = json.loads(str(f["meta"]))
             diagnosis = str(f["diagnosis"]) if "diagnosis" in f else ""  # older files: none
         return cls(**kw, meta=meta, diagnosis=diagnosis)

@@ -225,3 +225,38 @@ TEST(SupernodalLdl, RejectsBadDimensions) {
   EXPECT_TRUE(empty.factorize(zero));
   EXPECT_EQ(empty.negative_pivots(), 0);
 }
+
+TEST(SupernodalLdl, KnownOrderingGivesTheSameFactor) {
+  // what LdlSolver's ordering cache relies on: analysing again with position() reproduces the
+  // factor of the AMD analysis exactly
+  std::mt19937 rng(8);
+  const Sparse lower = lower_of(quasi_definite(200, 80, 0.03, 1e-4, rng));
+  SupernodalLdl amd, known;
+  ASSERT_TRUE(amd.analyze(lower));
+  ASSERT_TRUE(known.analyze(lower, amd.position()));
+  EXPECT_EQ(known.position(), amd.position());
+  EXPECT_EQ(known.supernodes(), amd.supernodes());
+  EXPECT_EQ(known.stored_nonzeros(), amd.stored_nonzeros());
+  ASSERT_TRUE(amd.factorize(lower));
+  ASSERT_TRUE(known.factorize(lower));
+  EXPECT_EQ(known.pivots(), amd.pivots());
+  EXPECT_EQ(known.negative_pivots(), 80);
+}
+
+TEST(SupernodalLdl, GivenOrderingMustBeAPermutation) {
+  std::mt19937 rng(9);
+  const Sparse lower = lower_of(quasi_definite(30, 10, 0.1, 1e-4, rng));
+  std::vector<int> reversed(40);
+  for (int i = 0; i < 40; ++i) reversed[i] = 39 - i;
+  SupernodalLdl ldl;
+  ASSERT_TRUE(ldl.analyze(lower, reversed));  // any permutation factors, with more fill or not
+  ASSERT_TRUE(ldl.factorize(lower));
+  EXPECT_EQ(ldl.negative_pivots(), 10);
+  std::vector<int> repeated = reversed;
+  repeated[3] = repeated[4];
+  EXPECT_FALSE(ldl.analyze(lower, repeated));
+  std::vector<int> out_of_range = reversed;
+  out_of_range[0] = 40;
+  EXPECT_FALSE(ldl.analyze(lower, out_of_range));
+  EXPECT_FALSE(ldl.analyze(lower, std::vector<int>(39, 0)));
+}

@@ -101,6 +101,9 @@ struct Trajectory {
   int attempts = 0;
   double solve_time = 0.0;     // wall time [s], all attempts
   double function_time = 0.0;  // of which in function evaluations and their assembly [s]
+  // of which in our LDL^T: analysis, factorisations and solves [s] (0 with Ipopt's own solvers)
+  double linear_solver_time = 0.0;
+  int factorizations = 0;  // of the KKT matrix by our LDL^T, inertia corrections included
   double objective = 0.0;
   double mission_time = 0.0;
   double energy = 0.0;  // propeller + joints [J]

@@ -1,0 +1,107 @@
+"""Solver option sets judged on the missions a co-design run actually flew.
+
+Samples (design, scenario) pairs that a finished run solved (successes and failures in the
+proportion the run had them; precheck rejections and screened-out pairs left out), solves each
+again with every option set (JSON objects as in bench_options.py: keys starting with "solve."
+set a `SolveOptions` field, keys starting with "env." set an environment variable for the
+solve, such as MORPHDRONE_LDL_ORDERING, the others are Ipopt options, all on top of the run's
+own solver options), and prints per set: solved, iterations, total solve time, and against the first set
+the outcomes that changed and the relative differences of energy and mission time where both
+solved. Each worker process solves one mission at a time, the option sets of a pair one after
+the other, so load hits every set alike.
+
+    PYTHONPATH=python python bench/bench_run_options.py /work/runs/paper_all --pairs 80 \
+        '{}' '{"tol": 1e-4}'
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing
+import os
+import random
+import sqlite3
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import yaml
+
+
+def solve_pair(job: dict) -> list[dict]:
+    from morphdrone.design import Design
+    from morphdrone.scenarios import load_scenario
+    from morphdrone.solver import SolveOptions, solve
+
+    design = Design.from_dict(yaml.safe_load(job["design"]))
+    scenario = load_scenario(job["scenario"])
+    out = []
+    for text in job["sets"]:
+        given = json.loads(text)
+        fields = {k[6:]: v for k, v in given.items() if k.startswith("solve.")}
+        env = {k[4:]: str(v) for k, v in given.items() if k.startswith("env.")}
+        extra = {k: str(v) for k, v in given.items() if not k.startswith(("solve.", "env."))}
+        saved = {k: os.environ.get(k) for k in env}
+        os.environ.update(env)
+        base = dict(job["solver"])
+        ipopt = {**{k: str(v) for k, v in base.pop("ipopt", {}).items()}, **extra}
+        t0 = time.perf_counter()
+        t = solve(design, scenario, SolveOptions(**{**base, **fields, "ipopt": ipopt}))
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k)
+            else:
+                os.environ[k] = v
+        out.append({"success": bool(t.success), "iterations": t.iterations,
+                    "wall": time.perf_counter() - t0, "energy": t.energy,
+                    "time": t.mission_time, "status": t.status_text})  # fmt: skip
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("run", type=Path, help="a co-design output folder (results.sqlite, run.yaml)")
+    ap.add_argument("option_sets", nargs="+", help="JSON objects; the first is the baseline")
+    ap.add_argument("--pairs", type=int, default=80, help="how many (design, scenario) pairs")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--workers", type=int, default=2)
+    args = ap.parse_args()
+    run_file = yaml.safe_load((args.run / "run.yaml").read_text())
+    db = sqlite3.connect(f"file:{args.run / 'results.sqlite'}?mode=ro", uri=True)
+    names = dict(db.execute("select scenario_id, name from scenarios"))
+    designs = dict(db.execute("select design_id, yaml from designs"))
+    rows = db.execute(
+        "select design_id, scenario_id from results where status not like 'not flown%' and not "
+        "coalesce(json_extract(extra, '$.prechecked'), 0) order by id"
+    ).fetchall()  # fmt: skip
+    random.Random(args.seed).shuffle(rows)
+    jobs = [{"design": designs[d], "scenario": names[s], "solver": run_file.get("solver", {}),
+             "sets": args.option_sets} for d, s in rows[: args.pairs]]  # fmt: skip
+    print(f"{len(jobs)} missions of {args.run}, {args.workers} processes", file=sys.stderr)
+    with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
+        results = []
+        for k, r in enumerate(pool.imap(solve_pair, jobs), 1):
+            results.append(r)
+            print(f"\r{k}/{len(jobs)}", end="", file=sys.stderr, flush=True)
+    print(file=sys.stderr)
+    print("options | solved | iterations median / total | solve time [s] | outcomes changed "
+          "| energy, mission time vs first: median / max relative difference")  # fmt: skip
+    print("---|---|---|---|---|---")
+    for i, text in enumerate(args.option_sets):
+        mine = [r[i] for r in results]
+        base = [r[0] for r in results]
+        both = [(m, b) for m, b in zip(mine, base) if m["success"] and b["success"]]
+        de = [abs(m["energy"] / b["energy"] - 1) for m, b in both] or [0.0]
+        dt = [abs(m["time"] / b["time"] - 1) for m, b in both] or [0.0]
+        changed = sum(m["success"] != b["success"] for m, b in zip(mine, base))
+        print(f"{text} | {sum(m['success'] for m in mine)}/{len(mine)} | "
+              f"{statistics.median(m['iterations'] for m in mine):.0f} / "
+              f"{sum(m['iterations'] for m in mine)} | {sum(m['wall'] for m in mine):.0f} | "
+              f"{changed} | {statistics.median(de):.1e} / {max(de):.1e}, "
+              f"{statistics.median(dt):.1e} / {max(dt):.1e}")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
