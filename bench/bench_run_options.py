@@ -3,10 +3,9 @@
 Samples (design, scenario) pairs that a finished run solved (successes and failures in the
 proportion the run had them; precheck rejections and screened-out pairs left out), solves each
 again with every option set (JSON objects as in bench_options.py: keys starting with "solve."
-set a `SolveOptions` field, keys starting with "env." set an environment variable for the
-solve, such as MORPHDRONE_LDL_ORDERING, the others are Ipopt options, all on top of the run's
-own solver options), and prints per set: solved, iterations, total solve time, and against the first set
-the outcomes that changed and the relative differences of energy and mission time where both
+set a `SolveOptions` field, the others are Ipopt options, all on top of the run's own solver
+options), and prints per set: solved, iterations, total solve time, and against the first set the
+outcomes that changed and the relative differences of energy and mission time where both
 solved. Each worker process solves one mission at a time, the option sets of a pair one after
 the other, so load hits every set alike.
 
@@ -19,7 +18,6 @@ from __future__ import annotations
 import argparse
 import json
 import multiprocessing
-import os
 import random
 import sqlite3
 import statistics
@@ -41,19 +39,11 @@ def solve_pair(job: dict) -> list[dict]:
     for text in job["sets"]:
         given = json.loads(text)
         fields = {k[6:]: v for k, v in given.items() if k.startswith("solve.")}
-        env = {k[4:]: str(v) for k, v in given.items() if k.startswith("env.")}
-        extra = {k: str(v) for k, v in given.items() if not k.startswith(("solve.", "env."))}
-        saved = {k: os.environ.get(k) for k in env}
-        os.environ.update(env)
+        extra = {k: str(v) for k, v in given.items() if not k.startswith("solve.")}
         base = dict(job["solver"])
         ipopt = {**{k: str(v) for k, v in base.pop("ipopt", {}).items()}, **extra}
         t0 = time.perf_counter()
         t = solve(design, scenario, SolveOptions(**{**base, **fields, "ipopt": ipopt}))
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k)
-            else:
-                os.environ[k] = v
         out.append({"success": bool(t.success), "iterations": t.iterations,
                     "wall": time.perf_counter() - t0, "energy": t.energy,
                     "time": t.mission_time, "status": t.status_text})  # fmt: skip
@@ -92,10 +82,10 @@ def main() -> None:
     for i, text in enumerate(args.option_sets):
         mine = [r[i] for r in results]
         base = [r[0] for r in results]
-        both = [(m, b) for m, b in zip(mine, base) if m["success"] and b["success"]]
+        both = [(m, b) for m, b in zip(mine, base, strict=True) if m["success"] and b["success"]]
         de = [abs(m["energy"] / b["energy"] - 1) for m, b in both] or [0.0]
         dt = [abs(m["time"] / b["time"] - 1) for m, b in both] or [0.0]
-        changed = sum(m["success"] != b["success"] for m, b in zip(mine, base))
+        changed = sum(m["success"] != b["success"] for m, b in zip(mine, base, strict=True))
         print(f"{text} | {sum(m['success'] for m in mine)}/{len(mine)} | "
               f"{statistics.median(m['iterations'] for m in mine):.0f} / "
               f"{sum(m['iterations'] for m in mine)} | {sum(m['wall'] for m in mine):.0f} | "

@@ -106,8 +106,8 @@ def main() -> None:
                 pub_text = f"{pub[0]:.1f} s, {pub[1]:.2f} s, {pub[2]:.1f} J" if pub else "-"
                 print(f"{name} | {len(design.joints)} | {aero} | {linear_solver} | "
                       f"{sum(r.success for r in runs)}/{len(runs)} | {last.status_text} | "
-                      f"{last.iterations} | {wall:.3f} | {fun:.3f} | {lin:.3f} ({last.factorizations}) | "
-                      f"{last.mission_time:.3f} | "
+                      f"{last.iterations} | {wall:.3f} | {fun:.3f} | "
+                      f"{lin:.3f} ({last.factorizations}) | {last.mission_time:.3f} | "
                       f"{last.energy:.1f} | {pub_text}", flush=True)  # fmt: skip
 
 

@@ -24,8 +24,7 @@ def _load_design(text: str):
         return Design.from_urdf(path, toml if toml.exists() else None)
     if not path.exists():
         raise ValueError(
-            f"design {text!r}: no such file, and not a shipped design "
-            f"({', '.join(design_names())})"
+            f"design {text!r}: no such file, and not a shipped design ({', '.join(design_names())})"
         )
     return design_from_yaml(path)
 

@@ -78,7 +78,8 @@ def replay(design, scenario, trajectory, step: float = 1e-3) -> Replay:
     state = np.concatenate([
         np.asarray(trajectory.position)[:, 0], q0, np.asarray(trajectory.joint_positions)[:, 0]
         if nj else np.zeros(0),
-        R0.T @ np.asarray(trajectory.velocity)[:, 0], R0.T @ np.asarray(trajectory.angular_velocity)[:, 0],
+        R0.T @ np.asarray(trajectory.velocity)[:, 0],
+        R0.T @ np.asarray(trajectory.angular_velocity)[:, 0],
         np.asarray(trajectory.joint_velocities)[:, 0] if nj else np.zeros(0),
     ])  # fmt: skip
     positions = [state[:3].copy()]

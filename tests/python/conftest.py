@@ -15,5 +15,7 @@ REFERENCE = SHARED / "reference"
 def reference_dir() -> Path:
     """../shared/reference beside the repository; tests that need it skip when it is absent."""
     if not REFERENCE.is_dir():
-        pytest.skip(f"reference data not found at {REFERENCE} (only developers and CI have ../shared)")
+        pytest.skip(
+            f"reference data not found at {REFERENCE} (only developers and CI have ../shared)"
+        )
     return REFERENCE

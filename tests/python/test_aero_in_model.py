@@ -51,7 +51,8 @@ def test_wing_lift_and_drag_with_paper_tables_and_ours(reference_dir, tmp_path):
     drag_ours, lift_ours = wing_forces(base) - fuselage
     drag_paper, lift_paper = wing_forces(with_wing(tmp_path / "wing.yaml")) - fuselage
     print(
-        f"wing lift {lift_ours:.3f} N (ours) vs {lift_paper:.3f} N (paper), drag {drag_ours:.4f} vs {drag_paper:.4f} N"
+        f"wing lift {lift_ours:.3f} N (ours) vs {lift_paper:.3f} N (paper), "
+        f"drag {drag_ours:.4f} vs {drag_paper:.4f} N"
     )
     assert lift_ours > 1.0 and drag_ours > 0.0
     assert abs(lift_paper - lift_ours) / lift_ours < 0.10, (lift_paper, lift_ours)

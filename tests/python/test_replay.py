@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-
 from morphdrone.design import load_example
 from morphdrone.replay import replay
 from morphdrone.scenarios import load_scenario

@@ -28,8 +28,6 @@ about y) and the conversion is done here, once, with morphdrone.aero.conventions
 
 from __future__ import annotations
 
-from morphdrone.design.mass import WingSection
-
 import sys
 import time
 from dataclasses import dataclass, field
@@ -40,6 +38,7 @@ import pandas as pd
 
 from morphdrone.aero.conventions import wind_axes
 from morphdrone.aero.database import COLUMNS, write_database
+from morphdrone.design.mass import WingSection
 
 WING_ASPECT_RATIOS = tuple(np.round(np.arange(1.0, 5.0001, 0.5), 1))
 GEO_TO_FRD = np.diag([-1.0, 1.0, -1.0])  # AeroSandbox geometry axes -> FRD (rotation pi about y)

@@ -50,8 +50,10 @@ class PublishedModel:
     def evaluate(self, alpha_deg, beta_deg, reynolds=None, aileron_deg=0.0, elevator_deg=0.0,
                  rudder_deg=0.0) -> dict[str, np.ndarray]:  # fmt: skip
         a, b, da, de, dr = np.broadcast_arrays(
-            *[np.asarray(x, float) for x in (alpha_deg, beta_deg, aileron_deg, elevator_deg,
-                                             rudder_deg)]  # fmt: skip
+            *[
+                np.asarray(x, float)
+                for x in (alpha_deg, beta_deg, aileron_deg, elevator_deg, rudder_deg)
+            ]  # fmt: skip
         )
         pts = np.stack([a, -b, -da, de, dr], axis=-1)
         return {k: SIGN[k] * self._interp[k](pts) for k in COEFFICIENTS}

@@ -8,8 +8,6 @@ when both models put the aerodynamic centre at the same place (ours: VLM)."""
 
 from __future__ import annotations
 
-from morphdrone.design.mass import WingSection
-
 import argparse
 import sys
 from dataclasses import dataclass
@@ -22,6 +20,7 @@ from morphdrone.aero.build import FUSELAGE_COM, FUSELAGE_LENGTH, WING_ASPECT_RAT
 from morphdrone.aero.conventions import from_paper
 from morphdrone.aero.fit import fit_database
 from morphdrone.aero.models import AeroModel, load_shipped
+from morphdrone.design.mass import WingSection
 
 DEFAULT_REFERENCE = Path(__file__).resolve().parents[3].parent / "shared" / "reference"
 REYNOLDS = {"wing": 2e5, "fuselage": 6e5}  # the paper's Fig. 3 uses Re 2e5 for wings
@@ -77,7 +76,10 @@ def compare(reference_dir: Path = DEFAULT_REFERENCE) -> pd.DataFrame:
         ours = figures(load_shipped(body, ar), re)
         paper = figures(paper_model(reference_dir, body, ar), re)
         # Our reference point, in reference chords behind the leading edge / nose.
-        x_ref = (0.25 + WingSection().centroid) if body == "wing" else FUSELAGE_COM / FUSELAGE_LENGTH
+        if body == "wing":
+            x_ref = 0.25 + WingSection().centroid
+        else:
+            x_ref = FUSELAGE_COM / FUSELAGE_LENGTH
         x_ac = x_ref + ours.neutral_offset
         rows.append(
             {

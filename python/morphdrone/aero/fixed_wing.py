@@ -222,8 +222,10 @@ class FixedWingAeroModel:
     def evaluate(self, alpha_deg, beta_deg, reynolds, aileron_deg=0.0, elevator_deg=0.0,
                  rudder_deg=0.0) -> dict[str, np.ndarray]:  # fmt: skip
         a, b, re, da, de, dr = np.broadcast_arrays(
-            *[np.asarray(x, float) for x in (alpha_deg, beta_deg, reynolds, aileron_deg,
-                                             elevator_deg, rudder_deg)]  # fmt: skip
+            *[
+                np.asarray(x, float)
+                for x in (alpha_deg, beta_deg, reynolds, aileron_deg, elevator_deg, rudder_deg)
+            ]  # fmt: skip
         )
         clean = self.clean.evaluate(a, b, re)
         psi = control_basis.design_matrix(np.radians(a), np.radians(b), np.radians(da),
@@ -242,10 +244,13 @@ class FixedWingAeroModel:
                 "coefficients": {k: [float(x) for x in self.control[k]] for k in COEFFICIENTS},
                 "deflection_limits_deg": [float(x) for x in self.deflection_limits_deg],
             },
-            "reference": {k: (list(map(float, v)) if isinstance(v, (list, tuple)) else float(v))
-                          for k, v in self.reference.items()},  # fmt: skip
-            "fit_metrics": {k: {m: float(x) for m, x in v.items()}
-                            for k, v in self.fit_metrics.items()},  # fmt: skip
+            "reference": {
+                k: (list(map(float, v)) if isinstance(v, (list, tuple)) else float(v))
+                for k, v in self.reference.items()
+            },  # fmt: skip
+            "fit_metrics": {
+                k: {m: float(x) for m, x in v.items()} for k, v in self.fit_metrics.items()
+            },  # fmt: skip
         }
 
     def to_yaml(self, path=None) -> str:

@@ -4,6 +4,8 @@
 
 from __future__ import annotations
 
+import copy
+import functools
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -173,12 +175,21 @@ def load_shipped(body: str, aspect_ratio: float | None = None) -> AeroModel:
                 f"no shipped wing model for aspect ratio {aspect_ratio}; available: {available}"
             )
         aspect_ratio = match[0]
-    entry = resources.files(SHIPPED_PACKAGE) / shipped_name(body, aspect_ratio)
+    return copy.deepcopy(_parsed_shipped(shipped_name(body, aspect_ratio)))
+
+
+@functools.cache
+def _parsed_shipped(name: str) -> AeroModel:
+    # Parsed once per process: every solve builds its design's model, and parsing the two YAML
+    # files took 90 ms of each (a co-design solve takes 1-2 s). The package data do not change.
+    entry = resources.files(SHIPPED_PACKAGE) / name
     if not entry.is_file():
         raise AeroModelError(
             f"shipped model {entry.name} missing: run python -m morphdrone.aero.build_shipped"
         )
-    return AeroModel.from_dict(yaml.safe_load(entry.read_text()), f"{SHIPPED_PACKAGE}/{entry.name}")
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+    data = yaml.load(entry.read_text(), Loader=loader)  # noqa: S506 (a safe loader)
+    return AeroModel.from_dict(data, f"{SHIPPED_PACKAGE}/{entry.name}")
 
 
 def as_description(model: AeroModel):

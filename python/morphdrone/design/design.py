@@ -430,9 +430,7 @@ class Design:
     def check_on_grid(self, paper_aspect_ratio: bool = False) -> None:
         """Raise DesignError unless the design is on the co-design grid (paper Table I steps;
         aspect ratio from 1.0 unless `paper_aspect_ratio`)."""
-        problems = [
-            p for p in self.off_grid() if paper_aspect_ratio or "paper's minimum" not in p
-        ]
+        problems = [p for p in self.off_grid() if paper_aspect_ratio or "paper's minimum" not in p]
         if problems:
             raise DesignError("; ".join(problems))
 

@@ -243,8 +243,10 @@ class FixedWingDesign:
             "mass": {
                 "total": self.total_mass,
                 "cg": list(self.cg),
-                "components": [{"name": c.name, "mass": c.mass, "center": list(c.center),
-                                "size": list(c.size)} for c in self.components],  # fmt: skip
+                "components": [
+                    {"name": c.name, "mass": c.mass, "center": list(c.center), "size": list(c.size)}
+                    for c in self.components
+                ],  # fmt: skip
                 "balance": {"name": self.balance["name"], "size": list(self.balance["size"])},
             },
             "control_surfaces": {k: {"mass": m} for k, m in self.control_surface_masses.items()},
@@ -359,8 +361,10 @@ class FixedWingDesign:
         fixed = sum(b.mass for b in bodies.values())
         m_bal = self.total_mass - fixed
         if m_bal <= 0.0:
-            raise DesignError(f"mass.total = {self.total_mass:g} kg is below the sum of the "
-                              f"components, servos, surfaces and propulsion unit ({fixed:g} kg)")
+            raise DesignError(
+                f"mass.total = {self.total_mass:g} kg is below the sum of the "
+                f"components, servos, surfaces and propulsion unit ({fixed:g} kg)"
+            )
         moment = sum(b.mass * np.asarray(b.com, float) for b in bodies.values())
         where = (self.total_mass * np.asarray(self.cg, float) - moment) / m_bal
         bodies[self.balance["name"]] = Component(
@@ -382,9 +386,11 @@ class FixedWingDesign:
             except OSError as exc:
                 raise DesignError(f"aero_model {path}: cannot read ({exc})") from exc
         if self.name not in SHIPPED_AERO:
-            raise DesignError(f"aero_model is null but there is no shipped aerodynamic model for "
-                              f"{self.name!r} (shipped: {', '.join(SHIPPED_AERO)}); build one "
-                              "with `python -m morphdrone.aero.fixed_wing DESIGN.yaml -o FILE`")
+            raise DesignError(
+                f"aero_model is null but there is no shipped aerodynamic model for "
+                f"{self.name!r} (shipped: {', '.join(SHIPPED_AERO)}); build one "
+                "with `python -m morphdrone.aero.fixed_wing DESIGN.yaml -o FILE`"
+            )
         entry = resources.files("morphdrone.aero.data").joinpath(SHIPPED_AERO[self.name])
         return FixedWingAeroModel.from_dict(yaml.safe_load(entry.read_text()), entry.name)
 
@@ -443,16 +449,22 @@ class FixedWingDesign:
         for k, v in ours.items():
             theirs = fm.reference.get(k)
             if theirs is None or abs(float(theirs) - v) > 1e-6 * max(1.0, abs(v)):
-                raise DesignError(f"aero_model reference {k} = {theirs!r} does not match the "
-                                  f"airframe's {v:.6g}; rebuild the model for this airframe")
+                raise DesignError(
+                    f"aero_model reference {k} = {theirs!r} does not match the "
+                    f"airframe's {v:.6g}; rebuild the model for this airframe"
+                )
         point = np.asarray(fm.reference.get("point", [np.nan] * 3), float)
         if not np.allclose(point, self.cg, atol=1e-6):
-            raise DesignError(f"aero_model reference point {point.tolist()} is not mass.cg "
-                              f"{list(self.cg)}; rebuild the model for this airframe")
+            raise DesignError(
+                f"aero_model reference point {point.tolist()} is not mass.cg "
+                f"{list(self.cg)}; rebuild the model for this airframe"
+            )
         top = max(abs(x) for x in fm.deflection_limits_deg)
         if self.deflection_limit_deg > top + 1e-9:
-            raise DesignError(f"deflection_limit_deg = {self.deflection_limit_deg:g} is beyond the "
-                              f"aerodynamic model's deflections (+-{top:g} deg)")
+            raise DesignError(
+                f"deflection_limit_deg = {self.deflection_limit_deg:g} is beyond the "
+                f"aerodynamic model's deflections (+-{top:g} deg)"
+            )
 
     def airframe_body(self, aileron=0.0, elevator=0.0, rudder=0.0):
         """The AeroSandbox geometry of the airframe at deflections in degrees."""

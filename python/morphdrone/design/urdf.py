@@ -89,8 +89,9 @@ def _link(robot: ET.Element, name: str, body: Inertia | None = None) -> None:
     )
 
 
-def _fixed(robot: ET.Element, parent: str, child: str, placement: Placement,
-           body: Inertia | None = None) -> None:
+def _fixed(
+    robot: ET.Element, parent: str, child: str, placement: Placement, body: Inertia | None = None
+) -> None:
     joint = ET.SubElement(robot, "joint", name=f"fixed_joint_{child}", type="fixed")
     ET.SubElement(joint, "parent", link=parent)
     ET.SubElement(joint, "child", link=child)
@@ -102,12 +103,18 @@ def design_to_urdf(design: Design, path: str | Path | None = None) -> str:
     """URDF of the design; written to `path` if given. Same model as `to_description()`."""
     robot = ET.Element("robot", name=design.name)
     _link(robot, BASE_LINK, massmod.fuselage_inertia())
-    _fixed(robot, BASE_LINK, "prop_frame", Placement(),
-           massmod.propulsion_inertia(design.propulsion()))
-    _fixed(robot, BASE_LINK, "aero_frame_fuselage",
-           Placement(FRD.copy(), np.array(massmod.FUSELAGE_COM)))
-    for name, point in zip(("collision_nose", "collision_tail"), base_collision_points(),
-                           strict=True):
+    _fixed(
+        robot, BASE_LINK, "prop_frame", Placement(), massmod.propulsion_inertia(design.propulsion())
+    )
+    _fixed(
+        robot,
+        BASE_LINK,
+        "aero_frame_fuselage",
+        Placement(FRD.copy(), np.array(massmod.FUSELAGE_COM)),
+    )
+    for name, point in zip(
+        ("collision_nose", "collision_tail"), base_collision_points(), strict=True
+    ):
         _fixed(robot, BASE_LINK, name, Placement(np.eye(3), point))
 
     servos = design.servomotors()
@@ -124,23 +131,30 @@ def design_to_urdf(design: Design, path: str | Path | None = None) -> str:
         _link(robot, first, bodies[0])
         for k, (spec, servo) in enumerate(zip(design.joints, servos, strict=True)):
             child = link_name(side, k + 1, n)
-            joint = ET.SubElement(robot, "joint", name=joint_name(k, spec.kind, side),
-                                  type="revolute")
+            joint = ET.SubElement(
+                robot, "joint", name=joint_name(k, spec.kind, side), type="revolute"
+            )
             ET.SubElement(joint, "parent", link=link_name(side, k, n))
             ET.SubElement(joint, "child", link=child)
             _origin(joint, Placement())
             ET.SubElement(joint, "axis", xyz=_vec(JOINT_AXES[side][spec.kind]))
-            ET.SubElement(joint, "limit", effort=_f(servo.torque_limit),
-                          velocity=_f(servo.speed_limit), lower=_f(-JOINT_POSITION_LIMIT),
-                          upper=_f(JOINT_POSITION_LIMIT))
+            ET.SubElement(
+                joint,
+                "limit",
+                effort=_f(servo.torque_limit),
+                velocity=_f(servo.speed_limit),
+                lower=_f(-JOINT_POSITION_LIMIT),
+                upper=_f(JOINT_POSITION_LIMIT),
+            )
             # damping is metadata here: the model applies b_v itself (Pinocchio ignores it)
             ET.SubElement(joint, "dynamics", damping=_f(servo.viscous_friction), friction="0")
             _link(robot, child, bodies[k + 1])
         wing = f"{side}_wing"
         aero_rot = FRD.copy() if side == "right" else np.eye(3)
         _fixed(robot, wing, f"aero_frame_{side}_wing", Placement(aero_rot, centroid.copy()))
-        for label, point in zip(("leading_edge", "trailing_edge"), wing_collision_points(design),
-                                strict=True):
+        for label, point in zip(
+            ("leading_edge", "trailing_edge"), wing_collision_points(design), strict=True
+        ):
             _fixed(robot, wing, f"collision_{side}_wing_{label}", Placement(np.eye(3), point))
 
     ET.indent(robot, space=" ")

@@ -56,8 +56,12 @@ def generate(out: Path, variants=ALL_VARIANTS) -> list[Path]:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", type=Path, required=True, help="output folder")
-    parser.add_argument("--variants", nargs="*", default=list(ALL_VARIANTS),
-                        help="joints per wing 0..3 and/or 'fw' (fixed wing)")
+    parser.add_argument(
+        "--variants",
+        nargs="*",
+        default=list(ALL_VARIANTS),
+        help="joints per wing 0..3 and/or 'fw' (fixed wing)",
+    )
     args = parser.parse_args(argv)
     variants = [v if v == FIXED_WING else int(v) for v in map(str, args.variants)]
     generate(args.out, variants)

@@ -209,8 +209,9 @@ def _per_joint(traj: Any, scenario: Any, desc: Any, values: np.ndarray, limits: 
         axes[0].set_axis_off()
         return fig
     for i, ax in enumerate(axes):
-        pairs = ((desc.joints[i].kind, i),) if _is_fixed_wing(desc) else (("right", i),
-                                                                         ("left", m + i))
+        pairs = (
+            ((desc.joints[i].kind, i),) if _is_fixed_wing(desc) else (("right", i), ("left", m + i))
+        )
         for side, j in pairs:
             name = desc.joints[j].name
             ax.plot(t, values[j], lw=1.4, label=f"{side} ({name})")
