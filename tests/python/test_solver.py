@@ -64,6 +64,15 @@ def test_trajectory_file_round_trip(solved, tmp_path):
     back = Trajectory.load(path)
     assert back.summary() == tr.summary()
     np.testing.assert_array_equal(back.variables, tr.variables)
+    assert (back.factorizations, back.linear_solver_time) == (
+        tr.factorizations,
+        tr.linear_solver_time,
+    )
+    # files written before the linear solver's figures were kept still load
+    with np.load(path) as f:
+        older = {k: f[k] for k in f.files if k not in ("factorizations", "linear_solver_time")}
+    np.savez_compressed(tmp_path / "older.npz", **older)
+    assert Trajectory.load(tmp_path / "older.npz").factorizations == 0
     (tmp_path / "bad.npz").write_bytes(b"not a trajectory")
     with pytest.raises((ValueError, OSError)):
         Trajectory.load(tmp_path / "bad.npz")
@@ -212,6 +221,12 @@ def test_linear_solvers_agree(solved, linear_solver):
     assert tr.status_text == "Solve_Succeeded"
     assert tr.mission_time == pytest.approx(reference.mission_time, rel=1e-4)
     assert tr.energy == pytest.approx(reference.energy, rel=1e-4)
+    # where the time went: our LDL^T reports its share, Ipopt's MUMPS none
+    if linear_solver == "ldl":
+        assert tr.factorizations >= tr.iterations
+        assert 0.0 < tr.linear_solver_time < tr.solve_time - tr.function_time
+    else:
+        assert tr.factorizations == 0 and tr.linear_solver_time == 0.0
 
 
 def test_default_linear_solver_is_ours_when_built():
