@@ -95,6 +95,10 @@ int main(int argc, char** argv) {
   morphdrone::SupernodalLdl known(relaxation);
   const double known_analyze =
       milliseconds([&] { analyzed = known.analyze(lower, supernodal.position()); });
+  if (!analyzed) {
+    std::fprintf(stderr, "analyze with the known ordering failed\n");
+    return 1;
+  }
 
   const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 1.0);
   Eigen::VectorXd x_simplicial, x_supernodal;

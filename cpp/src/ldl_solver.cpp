@@ -33,8 +33,8 @@ bool simplicial_requested() {
 }
 
 // The orderings computed so far in this process, by matrix pattern: a co-design solves thousands
-// of problems with a handful of patterns, and AMD takes about half of an analysis (opt4: 20 ms
-// with AMD, 8 ms with a known ordering).
+// of problems with a handful of patterns, and AMD takes half of an analysis (opt4: 19 ms with
+// AMD, 9 ms with the ordering known; bench/cpp/bench_ldl prints both).
 class OrderingCache {
  public:
   bool find(const Eigen::SparseMatrix<double>& lower, std::vector<int>& position) {
@@ -92,6 +92,7 @@ void dump_once(const Eigen::SparseMatrix<double>& lower) {
       std::fprintf(out, "%ld %d %.17g\n", long(it.row()) + 1, c + 1, it.value());
   std::fclose(out);
 }
+
 // adds the wall time of its scope to statistics->seconds
 class ScopeTimer {
  public:

@@ -24,12 +24,14 @@ class SupernodalLdl {
   // Relaxed amalgamation: a child supernode is merged into its parent when the merged supernode
   // has at most `always_merge_columns` columns, or at most `small/medium_columns` columns and a
   // fraction of explicit zeros below `small/medium_zero_fraction`, or any width and a fraction
-  // below `large_zero_fraction` (CHOLMOD's defaults).
+  // below `large_zero_fraction`. CHOLMOD merges more (4, 16, 0.8, 48, 0.1, 0.05); on the KKT
+  // matrices of opt1, opt2 and opt4 (bench/cpp/bench_ldl with each set) these bounds factor
+  // about 8 % faster: the explicit zeros cost more than the fewer, larger supernodes save.
   struct Relaxation {
-    int always_merge_columns = 4;
-    int small_columns = 16;
-    double small_zero_fraction = 0.8;
-    int medium_columns = 48;
+    int always_merge_columns = 1;
+    int small_columns = 4;
+    double small_zero_fraction = 0.5;
+    int medium_columns = 16;
     double medium_zero_fraction = 0.1;
     double large_zero_fraction = 0.05;
   };
@@ -53,7 +55,7 @@ class SupernodalLdl {
   bool solve(Eigen::Ref<Eigen::MatrixXd> rhs) const;
 
   int rows() const { return n_; }
-  // the place of each row in the elimination order (AMD, postordered)
+  // the place of each row in the elimination order (AMD's or the given one, postordered)
   const std::vector<int>& position() const { return new_index_; }
   int negative_pivots() const { return negative_pivots_; }
   const Eigen::VectorXd& pivots() const { return d_; }  // D, in the elimination order

@@ -138,9 +138,15 @@ def _crash_result(why: str) -> dict[str, Any]:
 
 
 def _mp_context() -> multiprocessing.context.BaseContext:
-    # Never fork: the parent may hold threads (tqdm, Dask, sqlite) and a loaded Ipopt.
+    # Never fork: the parent may hold threads (tqdm, Dask, sqlite) and a loaded Ipopt. The
+    # forkserver imports the solver once, so that the workers of each new pool (a co-design
+    # starts one per screening phase, five per generation) fork from it ready to solve instead
+    # of importing it again (about 0.5 s per worker).
     methods = multiprocessing.get_all_start_methods()
-    return multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+    ctx = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+    if ctx.get_start_method() == "forkserver":
+        ctx.set_forkserver_preload(["morphdrone.solver"])
+    return ctx
 
 
 def run_sweep(
