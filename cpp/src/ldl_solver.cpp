@@ -8,6 +8,7 @@
 #include <cstring>
 #include <deque>
 #include <mutex>
+#include <sstream>
 
 #include "IpAlgBuilder.hpp"
 #include "IpStdAugSystemSolver.hpp"
@@ -30,6 +31,20 @@ bool simplicial_requested() {
     return choice != nullptr && std::strcmp(choice, "simplicial") == 0;
   }();
   return requested;
+}
+
+// MORPHDRONE_LDL_RELAXATION="a b c d e f" replaces the supernodal relaxation bounds (the fields
+// of SupernodalLdl::Relaxation in order), for comparisons of whole solves.
+SupernodalLdl::Relaxation requested_relaxation() {
+  SupernodalLdl::Relaxation r;
+  if (const char* text = std::getenv("MORPHDRONE_LDL_RELAXATION")) {
+    std::istringstream in(text);
+    SupernodalLdl::Relaxation given;
+    if (in >> given.always_merge_columns >> given.small_columns >> given.small_zero_fraction >>
+        given.medium_columns >> given.medium_zero_fraction >> given.large_zero_fraction)
+      r = given;
+  }
+  return r;
 }
 
 // The orderings computed so far in this process, by matrix pattern: a co-design solves thousands
@@ -156,6 +171,7 @@ Ipopt::ESymSolverStatus LdlSolver::InitializeStructure(Ipopt::Index dim, Ipopt::
   factor_ok_ = false;
   use_simplicial_ = simplicial_requested();
   if (!use_simplicial_) {
+    supernodal_ = SupernodalLdl(requested_relaxation());
     std::vector<int> position;
     if (ordering_cache().find(matrix_, position))
       return supernodal_.analyze(matrix_, position) ? Ipopt::SYMSOLVER_SUCCESS
