@@ -181,7 +181,7 @@ def load_shipped(body: str, aspect_ratio: float | None = None) -> AeroModel:
 @functools.cache
 def _parsed_shipped(name: str) -> AeroModel:
     # Parsed once per process: every solve builds its design's model, and parsing the two YAML
-    # files took 90 ms of each (a co-design solve takes 1-2 s). The package data do not change.
+    # files took 87 ms of each (a co-design solve takes 1-2 s). The package data do not change.
     entry = resources.files(SHIPPED_PACKAGE) / name
     if not entry.is_file():
         raise AeroModelError(
