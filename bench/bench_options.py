@@ -17,11 +17,12 @@ Keys starting with "solve." set a `SolveOptions` field; the others are Ipopt opt
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import sys
 import time
 from pathlib import Path
+
+from run_folder import option_set
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "reference" / "designs"
 DEFAULT_SETS = ["{}", '{"mu_strategy": "monotone", "mu_init": 0.01}']
@@ -71,9 +72,7 @@ def main() -> None:
     print("options | solved | iterations median / p90 | wall median / p90 [s] | total [s]")
     print("---|---|---|---|---")
     for text in args.option_sets:
-        given = json.loads(text)
-        fields = {k[6:]: v for k, v in given.items() if k.startswith("solve.")}
-        extra = {k: str(v) for k, v in given.items() if not k.startswith("solve.")}
+        fields, extra = option_set(text)
         iterations, walls, solved = [], [], 0
         for dname, design in cases:
             for mname, scenario in missions:

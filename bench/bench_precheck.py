@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import json
 import random
-import sqlite3
 import statistics
 import sys
 import time
@@ -32,6 +31,7 @@ from morphdrone.design import design_from_dict
 from morphdrone.scenarios import load_scenario
 from morphdrone.solver import SolveOptions, solve
 from morphdrone.trim import flight_envelope
+from run_folder import open_run
 
 NOMINAL = "slalom:v=10,pitch=0"
 
@@ -77,8 +77,8 @@ def envelope(item: tuple[str, str]) -> tuple[str, list[float]]:
 
 def part_store(args: argparse.Namespace) -> None:
     run = Path(args.run_dir)
-    db = sqlite3.connect(run / "results.sqlite")
-    first = yaml.safe_load((run / "run.yaml").read_text())["scenarios"][0]
+    run_file, db = open_run(run)
+    first = run_file["scenarios"][0]
     lo, hi = mission_speeds(load_scenario(first))
     (sid,) = db.execute("select scenario_id from scenarios where name = ?", (first,)).fetchone()
     outcome = {}

@@ -16,16 +16,14 @@ the other, so load hits every set alike.
 from __future__ import annotations
 
 import argparse
-import json
 import multiprocessing
 import random
-import sqlite3
 import statistics
 import sys
 import time
-from pathlib import Path
 
 import yaml
+from run_folder import add_run_argument, open_run, option_set
 
 
 def solve_pair(job: dict) -> list[dict]:
@@ -37,9 +35,7 @@ def solve_pair(job: dict) -> list[dict]:
     scenario = load_scenario(job["scenario"])
     out = []
     for text in job["sets"]:
-        given = json.loads(text)
-        fields = {k[6:]: v for k, v in given.items() if k.startswith("solve.")}
-        extra = {k: str(v) for k, v in given.items() if not k.startswith("solve.")}
+        fields, extra = option_set(text)
         base = dict(job["solver"])
         ipopt = {**{k: str(v) for k, v in base.pop("ipopt", {}).items()}, **extra}
         t0 = time.perf_counter()
@@ -52,14 +48,15 @@ def solve_pair(job: dict) -> list[dict]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("run", type=Path, help="a co-design output folder (results.sqlite, run.yaml)")
+    add_run_argument(ap)
     ap.add_argument("option_sets", nargs="+", help="JSON objects; the first is the baseline")
     ap.add_argument("--pairs", type=int, default=80, help="how many (design, scenario) pairs")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
-    run_file = yaml.safe_load((args.run / "run.yaml").read_text())
-    db = sqlite3.connect(f"file:{args.run / 'results.sqlite'}?mode=ro", uri=True)
+    for text in args.option_sets:  # bad JSON stops here, not inside a worker
+        option_set(text)
+    run_file, db = open_run(args.run)
     names = dict(db.execute("select scenario_id, name from scenarios"))
     designs = dict(db.execute("select design_id, yaml from designs"))
     rows = db.execute(

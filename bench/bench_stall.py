@@ -18,12 +18,12 @@ import multiprocessing
 import os
 import random
 import re
-import sqlite3
 import subprocess
 import sys
 from pathlib import Path
 
 import yaml
+from run_folder import add_run_argument, open_run
 
 LINE = re.compile(r"^\s*(\d+)(r?)\s+(\S+)\s+(\S+)\s+(\S+)\s+(\S+)")
 RESULT = re.compile(r"RESULT ([01]) (\d+) (.*)$")
@@ -78,7 +78,7 @@ def rule_stop(log: list, rule: str) -> int | None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("run", type=Path, help="a co-design output folder (results.sqlite, run.yaml)")
+    add_run_argument(ap)
     ap.add_argument("--designs", type=int, default=40, help="how many of each: flew, failed")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--workers", type=int, default=2)
@@ -94,8 +94,7 @@ def main() -> None:
     if args.load:
         traces = json.loads(args.load.read_text())
     else:
-        run_file = yaml.safe_load((args.run / "run.yaml").read_text())
-        db = sqlite3.connect(f"file:{args.run / 'results.sqlite'}?mode=ro", uri=True)
+        run_file, db = open_run(args.run)
         first = run_file["scenarios"][0]
         (sid,) = db.execute("select scenario_id from scenarios where name = ?", (first,)).fetchone()
         designs = dict(db.execute("select design_id, yaml from designs"))

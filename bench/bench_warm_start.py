@@ -28,13 +28,13 @@ import json
 import multiprocessing
 import os
 import random
-import sqlite3
 import statistics
 import time
 from pathlib import Path
 
 import numpy as np
 import yaml
+from run_folder import add_run_argument, open_run
 
 STRATEGIES = ("dual", "primal", "own", "cold")
 
@@ -87,7 +87,7 @@ def _solve_triple(job: dict) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("run", type=Path, help="a co-design output folder (results.sqlite, run.yaml)")
+    add_run_argument(ap)
     ap.add_argument("--triples", type=int, default=40, help="how many warm-started solves")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--workers", type=int, default=2)
@@ -98,8 +98,7 @@ def main() -> None:
     bad = set(strategies) - set(STRATEGIES)
     if bad:
         ap.error(f"unknown strategies {sorted(bad)}; allowed: {', '.join(STRATEGIES)}")
-    run_file = yaml.safe_load((args.run / "run.yaml").read_text())
-    db = sqlite3.connect(f"file:{args.run / 'results.sqlite'}?mode=ro", uri=True)
+    run_file, db = open_run(args.run)
     scen = dict(db.execute("select scenario_id, name from scenarios"))
     names = run_file["scenarios"]
     first_id = next(s for s, n in scen.items() if n == names[0])

@@ -1,0 +1,42 @@
+"""What the benchmarks that replay a finished co-design run share: opening its output folder, and
+reading option sets given on the command line."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sqlite3
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+
+def add_run_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "run", type=Path, help="a co-design output folder (results.sqlite, run.yaml)"
+    )
+
+
+def open_run(run: Path) -> tuple[dict[str, Any], sqlite3.Connection]:
+    """The run file (run.yaml) as a dict, and the result store opened read-only: a benchmark never
+    writes to the run it replays."""
+    for name in ("run.yaml", "results.sqlite"):
+        if not (run / name).is_file():
+            raise SystemExit(f"{run}: no {name} there; expected a co-design output folder")
+    run_file = yaml.safe_load((run / "run.yaml").read_text())
+    return run_file, sqlite3.connect(f"file:{run / 'results.sqlite'}?mode=ro", uri=True)
+
+
+def option_set(text: str) -> tuple[dict[str, Any], dict[str, str]]:
+    """A JSON object of options: keys "solve.NAME" set the SolveOptions field NAME, the others
+    are Ipopt options. Returns (SolveOptions fields, Ipopt options as strings)."""
+    try:
+        given = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise SystemExit(f"option set {text!r} is not JSON: {exc}") from None
+    if not isinstance(given, dict):
+        raise SystemExit(f"option set {text!r}: expected a JSON object")
+    fields = {k.removeprefix("solve."): v for k, v in given.items() if k.startswith("solve.")}
+    ipopt = {k: str(v) for k, v in given.items() if not k.startswith("solve.")}
+    return fields, ipopt
