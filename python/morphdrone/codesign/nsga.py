@@ -354,18 +354,19 @@ class CodesignRun:
         with screening "all" every earlier one); for the others, the task's scenario is stored
         as failed without a solve (extra.skipped), so fitness, resume and the store's record stay
         complete."""
+
+        def has_failed(design_id: str, sid: str) -> bool:
+            # an evaluator error is not a verdict on the design
+            r = self.store.get(design_id, sid, self.ohash)
+            return r is not None and not r["success"] and not r["extra"].get("error")
+
         keep = []
         for t in tasks:
-            before = self.scenario_ids[:1]
             if self.config.screening == "all":
                 before = self.scenario_ids[: self.scenario_ids.index(t.scenario_id)]
-            failed = None
-            for sid in before:
-                r = self.store.get(t.design_id, sid, self.ohash)
-                # flew, or an evaluator error (not a verdict on the design): go on
-                if r is not None and not r["success"] and not r["extra"].get("error"):
-                    failed = sid
-                    break
+            else:
+                before = self.scenario_ids[:1]
+            failed = next((sid for sid in before if has_failed(t.design_id, sid)), None)
             if failed is None:
                 keep.append(t)
             elif self.store.get(t.design_id, t.scenario_id, self.ohash) is None:
