@@ -814,6 +814,11 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     o.SetStringValue("nlp_scaling_method", "user-scaling");
     o.SetNumericValue("bound_push", 1e-6);
     o.SetNumericValue("bound_frac", 1e-6);
+    // Lower the Hessian perturbation by 0.6 rather than 1/3 from one iteration to the next: the
+    // first perturbation tried then gives the right inertia more often. On 180 missions of a
+    // paper-preset run (bench/bench_run_options.py) 261 s against 278 s and two more solved;
+    // 0.95 solved 28 of 100 against 81 (docs/optimiser.md).
+    o.SetNumericValue("perturb_dec_fact", 0.6);
     for (const auto& [name, value] : options.ipopt) {
       char* end = nullptr;
       long iv = std::strtol(value.c_str(), &end, 10);
