@@ -2,7 +2,9 @@
 
 #include <Eigen/OrderingMethods>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <utility>
 
 namespace morphdrone {
 
@@ -75,6 +77,33 @@ std::vector<int> postorder(const std::vector<int>& parent) {
   }
   return post;
 }
+
+// Supernodes this narrow are factored and their Schur complements scattered by the plain loops
+// below: at a few columns Eigen's kernels spend more in set-up and packing than in arithmetic,
+// and most supernodes of a KKT matrix are that narrow (opt2: 5520 supernodes for 13626 columns).
+constexpr int kNarrowColumns = 8;
+
+// The Schur complement of a supernode of K columns, straight into its ancestor's block: for
+// update column c (row c of L21), target[relative[i]] -= sum_k L21(i, k) D(k) L21(c, k), i >= c.
+template <int K>
+void subtract_narrow_update(const double* l21, int stride, const double* d, int c, int below,
+                            const int* relative, double* target) {
+  double w[K];
+  for (int k = 0; k < K; ++k) w[k] = l21[k * stride + c] * d[k];
+  for (int i = c; i < below; ++i) {
+    double sum = 0.0;
+    for (int k = 0; k < K; ++k) sum += l21[k * stride + i] * w[k];
+    target[relative[i]] -= sum;
+  }
+}
+
+using NarrowUpdate = void (*)(const double*, int, const double*, int, int, const int*, double*);
+template <int... K>
+constexpr std::array<NarrowUpdate, sizeof...(K)> narrow_updates(std::integer_sequence<int, K...>) {
+  return {&subtract_narrow_update<K + 1>...};
+}
+// kNarrowUpdate[K - 1] for K columns
+constexpr auto kNarrowUpdate = narrow_updates(std::make_integer_sequence<int, kNarrowColumns>{});
 
 bool lower_triangular(const Eigen::SparseMatrix<double>& lower) {
   if (lower.rows() != lower.cols() || !lower.isCompressed()) return false;
@@ -367,8 +396,46 @@ bool SupernodalLdl::factorize(const Eigen::SparseMatrix<double>& lower) {
   return true;
 }
 
+bool SupernodalLdl::factor_narrow_supernode(int s) {
+  const int first = first_column_[s], columns = first_column_[s + 1] - first;
+  const int rows = row_start_[s + 1] - row_start_[s], below = rows - columns;
+  double* a = blocks_.data() + block_start_[s];
+  // column by column, each updated by the supernode's earlier columns (left-looking)
+  for (int j = 0; j < columns; ++j) {
+    double* column = a + static_cast<std::int64_t>(j) * rows;
+    for (int c = 0; c < j; ++c) {
+      const double* earlier = a + static_cast<std::int64_t>(c) * rows;
+      const double w = d_[first + c] * earlier[j];
+      for (int i = j; i < rows; ++i) column[i] -= earlier[i] * w;
+    }
+    const double pivot = column[j];
+    if (pivot == 0.0 || !std::isfinite(pivot)) return false;
+    d_[first + j] = pivot;
+    if (pivot < 0.0) ++negative_pivots_;
+    for (int i = j + 1; i < rows; ++i) column[i] /= pivot;
+  }
+  if (below == 0) return true;
+  const double* l21 = a + columns;
+  const NarrowUpdate update = kNarrowUpdate[columns - 1];
+  const int* below_rows = row_index_.data() + row_start_[s] + columns;
+  for (int g = group_start_[s]; g < group_start_[s + 1]; ++g) {
+    const UpdateGroup& group = groups_[g];
+    const int t = group.target;
+    const int t_first = first_column_[t];
+    const int t_height = row_start_[t + 1] - row_start_[t];
+    const int* relative = relative_rows_.data() + group.relative_start - group.begin;
+    for (int c = group.begin; c < group.end; ++c) {
+      double* target = blocks_.data() + block_start_[t] +
+                       static_cast<std::int64_t>(below_rows[c] - t_first) * t_height;
+      update(l21, rows, d_.data() + first, c, below, relative, target);
+    }
+  }
+  return true;
+}
+
 bool SupernodalLdl::factor_supernode(int s) {
   const int first = first_column_[s], columns = first_column_[s + 1] - first;
+  if (columns <= kNarrowColumns) return factor_narrow_supernode(s);
   const int rows = row_start_[s + 1] - row_start_[s], below = rows - columns;
   Matrix block(blocks_.data() + block_start_[s], rows, columns);
   // Panels of columns, each factored column by column (a GEMV with the panel's earlier columns
@@ -445,6 +512,18 @@ bool SupernodalLdl::solve(Eigen::Ref<Eigen::MatrixXd> rhs) const {
     for (int s = 0; s < supernode_count; ++s) {
       const int first = first_column_[s], columns = first_column_[s + 1] - first;
       const int rows = row_start_[s + 1] - row_start_[s], below = rows - columns;
+      if (columns <= kNarrowColumns) {
+        const double* a = blocks_.data() + block_start_[s];
+        const int* below_rows = row_index_.data() + row_start_[s] + columns;
+        double* xs = x.data() + first;
+        for (int j = 0; j < columns; ++j) {
+          const double* column = a + static_cast<std::int64_t>(j) * rows;
+          const double xj = xs[j];
+          for (int i = j + 1; i < columns; ++i) xs[i] -= column[i] * xj;
+          for (int i = 0; i < below; ++i) x[below_rows[i]] -= column[columns + i] * xj;
+        }
+        continue;
+      }
       ConstMatrix block(blocks_.data() + block_start_[s], rows, columns);
       auto xs = x.segment(first, columns);
       block.topRows(columns).triangularView<Eigen::UnitLower>().solveInPlace(xs);
@@ -459,6 +538,19 @@ bool SupernodalLdl::solve(Eigen::Ref<Eigen::MatrixXd> rhs) const {
     for (int s = supernode_count - 1; s >= 0; --s) {
       const int first = first_column_[s], columns = first_column_[s + 1] - first;
       const int rows = row_start_[s + 1] - row_start_[s], below = rows - columns;
+      if (columns <= kNarrowColumns) {
+        const double* a = blocks_.data() + block_start_[s];
+        const int* below_rows = row_index_.data() + row_start_[s] + columns;
+        double* xs = x.data() + first;
+        for (int j = columns - 1; j >= 0; --j) {
+          const double* column = a + static_cast<std::int64_t>(j) * rows;
+          double sum = 0.0;
+          for (int i = 0; i < below; ++i) sum += column[columns + i] * x[below_rows[i]];
+          for (int i = j + 1; i < columns; ++i) sum += column[i] * xs[i];
+          xs[j] -= sum;
+        }
+        continue;
+      }
       ConstMatrix block(blocks_.data() + block_start_[s], rows, columns);
       auto xs = x.segment(first, columns);
       if (below > 0) {

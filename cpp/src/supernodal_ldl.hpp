@@ -71,6 +71,7 @@ class SupernodalLdl {
  private:
   bool analyze_ordered(const Eigen::SparseMatrix<double>& lower, const std::vector<int>& position);
   bool factor_supernode(int s);
+  bool factor_narrow_supernode(int s);  // the same in plain loops, for a few columns
   void scatter_update(int s, int below);
 
   Relaxation relaxation_;
