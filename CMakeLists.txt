@@ -13,6 +13,23 @@ option(MORPHDRONE_BUILD_TESTS "Build the C++ unit tests (GoogleTest) and example
 option(MORPHDRONE_BUILD_BENCHMARKS "Build the C++ benchmarks (Google Benchmark)" OFF)
 # -O1 compiles the large generated derivative files about 4 times faster than -O2; see README.
 set(MORPHDRONE_GENERATED_OPT "-O1" CACHE STRING "Optimisation flag for the CasADi-generated C code")
+# -march=native lets the generated model code and the LDL^T's dense kernels use the build
+# machine's vector instructions (FMA, AVX2, AVX-512): 10-16 % less time per Ipopt iteration on the
+# slalom (docs/optimiser.md). The binaries then need a processor like the build machine's, so
+# turn it off to build a wheel for other machines. Everything that shares Eigen objects with the
+# core must be compiled alike, hence for every target here and for the core's users.
+option(MORPHDRONE_NATIVE "Compile for the build machine's processor (-march=native)" ON)
+set(MORPHDRONE_ARCH_FLAGS "")
+if(MORPHDRONE_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native MORPHDRONE_COMPILER_TAKES_MARCH_NATIVE)
+  if(MORPHDRONE_COMPILER_TAKES_MARCH_NATIVE)
+    set(MORPHDRONE_ARCH_FLAGS -march=native)
+    add_compile_options(${MORPHDRONE_ARCH_FLAGS})
+  else()
+    message(STATUS "morphdrone: the compiler does not take -march=native; generic build")
+  endif()
+endif()
 
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -72,7 +89,7 @@ target_include_directories(morphdrone_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(morphdrone_core PUBLIC Eigen3::Eigen PRIVATE morphdrone_generated
                       PkgConfig::IPOPT ${LAPACK_LIBRARIES})
-target_compile_options(morphdrone_core PRIVATE -Wall -Wextra)
+target_compile_options(morphdrone_core PRIVATE -Wall -Wextra INTERFACE ${MORPHDRONE_ARCH_FLAGS})
 
 # ---------------------------------------------------------------- Python extension
 if(MORPHDRONE_BUILD_PYTHON)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import statistics
 import sys
 import tempfile
@@ -75,7 +76,13 @@ def main() -> None:
     parser.add_argument("--scenario", default="slalom:v=10,pitch=0")
     parser.add_argument("--linear-solvers", nargs="*", default=["ldl"],
                         help="linear solvers to compare (ldl: ours, mumps: Ipopt's)")  # fmt: skip
+    parser.add_argument("--ipopt", default="{}",
+                        help="extra Ipopt options, a JSON object")  # fmt: skip
     args = parser.parse_args()
+    try:
+        ipopt = {str(k): str(v) for k, v in json.loads(args.ipopt).items()}
+    except (json.JSONDecodeError, AttributeError) as exc:
+        raise SystemExit(f"--ipopt {args.ipopt!r}: expected a JSON object ({exc})") from None
     tmp = tempfile.TemporaryDirectory()
     fitted = paper_models(Path(tmp.name)) if "paper" in args.aero and SHARED.exists() else {}
     print(f"scenario {args.scenario}, {args.repeats} solves each, medians")
@@ -96,7 +103,7 @@ def main() -> None:
                     design, aero_models=AeroModels(fuselage=str(fitted[("fuselage", None)]),
                                                    wing=str(wing)))  # fmt: skip
             for linear_solver in args.linear_solvers:
-                options = SolveOptions(linear_solver=linear_solver)
+                options = SolveOptions(linear_solver=linear_solver, ipopt=ipopt)
                 runs = [solve(design, args.scenario, options) for _ in range(args.repeats)]
                 last = runs[-1]
                 wall = statistics.median(r.solve_time for r in runs)
