@@ -9,7 +9,7 @@ mission time and energy, and the published code's figures measured on a machine 
 (METHOD.md §7).
 
     python bench/bench_slalom.py [--repeats 5] [--aero ours paper] [--designs opt1 twist ...]
-                                 [--linear-solvers ldl mumps]
+                                 [--linear-solvers ldl mumps] [--ipopt '{"perturb_dec_fact": 0.5}']
 """
 
 from __future__ import annotations

@@ -3,7 +3,9 @@
 //
 // Why: the three-joint designs' factor (opt4: 401k nonzeros, 31.5M flops) is too dense
 // for a column-by-column factorisation; grouping columns with (nearly) the same structure into
-// supernodes lets dense kernels (GEMM, GEMV, triangular solves) do the arithmetic.
+// supernodes lets dense kernels (GEMM, GEMV, triangular solves) do the arithmetic. Supernodes of
+// up to 8 columns, most of them, use plain loops instead: at that width Eigen's kernels cost more
+// in set-up than in arithmetic.
 //
 // analyze(): AMD ordering of the pattern (Eigen's, as SimplicialLDLT computes it), elimination
 // tree, postorder, column counts, fundamental supernodes merged further while the explicit zeros
