@@ -1,0 +1,66 @@
+"""Per generation of a co-design run (finished, killed or still going): wall time, solves,
+failures, CPU seconds and Ipopt iterations of the TOs, new designs, and the projected time of
+the whole run.
+
+A generation's wall time runs from the previous checkpoint (`checkpoints/gen_NNNN.pkl`, written
+when a generation ends) to its own; the first one's from the first stored result. Results are
+assigned to generations by their `created_at` time. The projection is generation 0 plus the
+remaining generations at the median of the last five.
+
+    python bench/run_generations.py /work/runs/paper_s7
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import statistics
+
+import yaml
+from run_folder import add_run_argument, open_run
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_run_argument(ap)
+    ap.add_argument("--generations", type=int, help="project to this many (default: the run's)")
+    args = ap.parse_args()
+    run_file, db = open_run(args.run)
+    ends = [p.stat().st_mtime for p in sorted((args.run / "checkpoints").glob("gen_*.pkl"))]
+    if not ends:
+        raise SystemExit(f"{args.run}: no generation has ended yet (no checkpoints/gen_*.pkl)")
+
+    def stamp(text: str) -> float:
+        return datetime.datetime.fromisoformat(text).timestamp()
+
+    results = [(stamp(c), ok, st, t or 0.0, it or 0) for c, ok, st, t, it in db.execute(
+        "select created_at, success, status, solve_time, iterations from results")]  # fmt: skip
+    first_seen = [stamp(c) for (c,) in db.execute(
+        "select min(created_at) from results group by design_id")]  # fmt: skip
+    start = min(r[0] for r in results) if results else ends[0]
+    print("generation | wall [s] | solves | failed | CPU [s] | iterations | new designs")
+    print("---|---|---|---|---|---|---")
+    walls, begin = [], start - 1e-6
+    for g, end in enumerate(ends):
+        mine = [r for r in results if begin < r[0] <= end and not r[2].startswith("not flown")]
+        wall = end - (start if g == 0 else begin)
+        walls.append(wall)
+        new = sum(begin < t <= end for t in first_seen)
+        print(f"{g} | {wall:.0f} | {len(mine)} | {sum(not r[1] for r in mine)} | "
+              f"{sum(r[3] for r in mine):.0f} | {sum(r[4] for r in mine)} | {new}")  # fmt: skip
+        begin = end
+    total = (args.generations or int(run_file.get("generations", len(ends) - 1))) + 1
+    if len(walls) > 1:
+        later = statistics.median(walls[1:][-5:])
+        projected = walls[0] + (total - 1) * later
+        print(f"\n{len(walls)} of {total} generations in {sum(walls):.0f} s; projected "
+              f"{projected / 3600:.1f} h (generation 0 + {total - 1} x the median of the last "
+              f"five, {later:.0f} s)")  # fmt: skip
+    if isinstance(run_file.get("solver"), dict):
+        print(
+            "solver options:", yaml.safe_dump(run_file["solver"], default_flow_style=True).strip()
+        )
+
+
+if __name__ == "__main__":
+    main()
