@@ -21,15 +21,13 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import multiprocessing
-import random
 import statistics
 import sys
 import time
 
 import numpy as np
 import yaml
-from run_folder import add_run_argument, open_run
+from run_folder import add_run_argument, flown_missions, open_run, run_jobs
 
 
 def coarse_scenario(scenario, knots: int):
@@ -122,23 +120,11 @@ def main() -> None:
             f"--fine-ipopt {args.fine_ipopt!r}: expected a JSON object ({exc})"
         ) from None
     run_file, db = open_run(args.run)
-    names = dict(db.execute("select scenario_id, name from scenarios"))
-    designs = dict(db.execute("select design_id, yaml from designs"))
-    rows = db.execute(
-        "select design_id, scenario_id from results where status not like 'not flown%' and not "
-        "coalesce(json_extract(extra, '$.prechecked'), 0) order by id"
-    ).fetchall()  # fmt: skip
-    random.Random(args.seed).shuffle(rows)
-    jobs = [{"design": designs[d], "scenario": names[s], "solver": run_file.get("solver", {}),
+    jobs = [{"design": d, "scenario": s, "solver": run_file.get("solver", {}),
              "coarse": args.coarse, "fine_ipopt": fine_ipopt}
-            for d, s in rows[: args.pairs]]  # fmt: skip
+            for d, s in flown_missions(db, args.pairs, args.seed)]  # fmt: skip
     print(f"{len(jobs)} missions of {args.run}, {args.workers} processes", file=sys.stderr)
-    with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
-        results = []
-        for k, r in enumerate(pool.imap(solve_mission, jobs), 1):
-            results.append(r)
-            print(f"\r{k}/{len(jobs)}", end="", file=sys.stderr, flush=True)
-    print(file=sys.stderr)
+    results = run_jobs(solve_mission, jobs, args.workers)
     print("start | solved | iterations | solve time [s] | outcomes changed | energy vs cold: "
           "median / max relative difference")  # fmt: skip
     print("---|---|---|---|---|---")

@@ -16,14 +16,12 @@ the other, so load hits every set alike.
 from __future__ import annotations
 
 import argparse
-import multiprocessing
-import random
 import statistics
 import sys
 import time
 
 import yaml
-from run_folder import add_run_argument, open_run, option_set
+from run_folder import add_run_argument, flown_missions, open_run, option_set, run_jobs
 
 
 def solve_pair(job: dict) -> list[dict]:
@@ -57,22 +55,11 @@ def main() -> None:
     for text in args.option_sets:  # bad JSON stops here, not inside a worker
         option_set(text)
     run_file, db = open_run(args.run)
-    names = dict(db.execute("select scenario_id, name from scenarios"))
-    designs = dict(db.execute("select design_id, yaml from designs"))
-    rows = db.execute(
-        "select design_id, scenario_id from results where status not like 'not flown%' and not "
-        "coalesce(json_extract(extra, '$.prechecked'), 0) order by id"
-    ).fetchall()  # fmt: skip
-    random.Random(args.seed).shuffle(rows)
-    jobs = [{"design": designs[d], "scenario": names[s], "solver": run_file.get("solver", {}),
-             "sets": args.option_sets} for d, s in rows[: args.pairs]]  # fmt: skip
+    missions = flown_missions(db, args.pairs, args.seed)
+    jobs = [{"design": d, "scenario": s, "solver": run_file.get("solver", {}),
+             "sets": args.option_sets} for d, s in missions]  # fmt: skip
     print(f"{len(jobs)} missions of {args.run}, {args.workers} processes", file=sys.stderr)
-    with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
-        results = []
-        for k, r in enumerate(pool.imap(solve_pair, jobs), 1):
-            results.append(r)
-            print(f"\r{k}/{len(jobs)}", end="", file=sys.stderr, flush=True)
-    print(file=sys.stderr)
+    results = run_jobs(solve_pair, jobs, args.workers)
     print("options | solved | iterations median / total | solve time [s] | outcomes changed "
           "| energy, mission time vs first: median / max relative difference")  # fmt: skip
     print("---|---|---|---|---|---")

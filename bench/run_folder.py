@@ -5,7 +5,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
+import random
 import sqlite3
+import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -40,3 +44,29 @@ def option_set(text: str) -> tuple[dict[str, Any], dict[str, str]]:
     fields = {k.removeprefix("solve."): v for k, v in given.items() if k.startswith("solve.")}
     ipopt = {k: str(v) for k, v in given.items() if not k.startswith("solve.")}
     return fields, ipopt
+
+
+def flown_missions(db: sqlite3.Connection, count: int, seed: int) -> list[tuple[str, str]]:
+    """`count` (design YAML, scenario name) pairs the run solved, drawn at random with `seed`:
+    successes and failures in the run's proportion, precheck rejections and screened-out pairs
+    left out."""
+    names = dict(db.execute("select scenario_id, name from scenarios"))
+    designs = dict(db.execute("select design_id, yaml from designs"))
+    rows = db.execute(
+        "select design_id, scenario_id from results where status not like 'not flown%' and not "
+        "coalesce(json_extract(extra, '$.prechecked'), 0) order by id"
+    ).fetchall()  # fmt: skip
+    random.Random(seed).shuffle(rows)
+    return [(designs[d], names[s]) for d, s in rows[:count]]
+
+
+def run_jobs(function: Callable[[dict], Any], jobs: list[dict], workers: int) -> list[Any]:
+    """function(job) for every job in `workers` spawned processes, in order, with a counter on
+    stderr."""
+    with multiprocessing.get_context("spawn").Pool(workers) as pool:
+        results = []
+        for k, r in enumerate(pool.imap(function, jobs), 1):
+            results.append(r)
+            print(f"\r{k}/{len(jobs)}", end="", file=sys.stderr, flush=True)
+    print(file=sys.stderr)
+    return results
