@@ -11,8 +11,9 @@ endif()
 option(MORPHDRONE_BUILD_PYTHON "Build the Python extension module" ON)
 option(MORPHDRONE_BUILD_TESTS "Build the C++ unit tests (GoogleTest) and examples" OFF)
 option(MORPHDRONE_BUILD_BENCHMARKS "Build the C++ benchmarks (Google Benchmark)" OFF)
-# -O1 compiles the large generated derivative files about 4 times faster than -O2; see README.
-set(MORPHDRONE_GENERATED_OPT "-O1" CACHE STRING "Optimisation flag for the CasADi-generated C code")
+# -O2 for the generated code: with -march=native the knot's Hessian and Jacobian take 12-20 % less
+# than at -O1 and a slalom solve 3-5 % less, for 30 s more build (docs/model.md).
+set(MORPHDRONE_GENERATED_OPT "-O2" CACHE STRING "Optimisation flag for the CasADi-generated C code")
 # -march=native lets the generated model code and the LDL^T's dense kernels use the build
 # machine's vector instructions (FMA, AVX2, AVX-512): 10-16 % less time per Ipopt iteration on the
 # slalom (docs/optimiser.md). The binaries then need a processor like the build machine's, so
