@@ -20,14 +20,13 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import statistics
 import sys
 import time
 
 import numpy as np
 import yaml
-from run_folder import add_run_argument, flown_missions, open_run, run_jobs
+from run_folder import add_run_argument, flown_missions, open_run, option_set, run_jobs
 
 
 def coarse_scenario(scenario, knots: int):
@@ -56,9 +55,8 @@ def interpolate(coarse, scenario, coarse_sc) -> tuple[np.ndarray, np.ndarray]:
             w = x - i
             v[:, k] = (1 - w) * vc[:, i] + w * vc[:, i + 1]
             dt[k] = dtc[bc] * (bc - ac) / (b - a)  # one time step per segment
-    joints = (vc.shape[0] - 30) // 5  # layout.hpp: 5 nj + 30 variables per knot
     offset = 0
-    for name, size in knot_variable_sizes(joints):
+    for name, size in knot_variable_sizes(2 * coarse.meta["joints_per_wing"]):  # both wings
         if name == "q":
             v[offset : offset + 4] /= np.linalg.norm(v[offset : offset + 4], axis=0)
         offset += size
@@ -113,12 +111,11 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
-    try:
-        fine_ipopt = {k: str(v) for k, v in json.loads(args.fine_ipopt).items()}
-    except (json.JSONDecodeError, AttributeError) as exc:
+    fields, fine_ipopt = option_set(args.fine_ipopt)
+    if fields:
         raise SystemExit(
-            f"--fine-ipopt {args.fine_ipopt!r}: expected a JSON object ({exc})"
-        ) from None
+            f"--fine-ipopt {args.fine_ipopt!r}: Ipopt options only, got {sorted(fields)}"
+        )
     run_file, db = open_run(args.run)
     jobs = [{"design": d, "scenario": s, "solver": run_file.get("solver", {}),
              "coarse": args.coarse, "fine_ipopt": fine_ipopt}

@@ -9,18 +9,19 @@ mission time and energy, and the published code's figures measured on a machine 
 (METHOD.md §7).
 
     python bench/bench_slalom.py [--repeats 5] [--aero ours paper] [--designs opt1 twist ...]
-                                 [--linear-solvers ldl mumps] [--ipopt '{"perturb_dec_fact": 0.5}']
+        [--linear-solvers ldl mumps] [--options '{"perturb_dec_fact": 0.5}']
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import statistics
 import sys
 import tempfile
 from pathlib import Path
+
+from run_folder import option_set
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "reference"
 PUBLISHED = {  # METHOD.md §7: wall time [s], mission time [s], energy [J]
@@ -76,13 +77,11 @@ def main() -> None:
     parser.add_argument("--scenario", default="slalom:v=10,pitch=0")
     parser.add_argument("--linear-solvers", nargs="*", default=["ldl"],
                         help="linear solvers to compare (ldl: ours, mumps: Ipopt's)")  # fmt: skip
-    parser.add_argument("--ipopt", default="{}",
-                        help="extra Ipopt options, a JSON object")  # fmt: skip
+    parser.add_argument("--options", default="{}",
+                        help='JSON, as in bench_options.py: "solve.NAME" keys set SolveOptions '
+                             "fields, the others are Ipopt options")  # fmt: skip
     args = parser.parse_args()
-    try:
-        ipopt = {str(k): str(v) for k, v in json.loads(args.ipopt).items()}
-    except (json.JSONDecodeError, AttributeError) as exc:
-        raise SystemExit(f"--ipopt {args.ipopt!r}: expected a JSON object ({exc})") from None
+    fields, ipopt = option_set(args.options)
     tmp = tempfile.TemporaryDirectory()
     fitted = paper_models(Path(tmp.name)) if "paper" in args.aero and SHARED.exists() else {}
     print(f"scenario {args.scenario}, {args.repeats} solves each, medians")
@@ -103,7 +102,7 @@ def main() -> None:
                     design, aero_models=AeroModels(fuselage=str(fitted[("fuselage", None)]),
                                                    wing=str(wing)))  # fmt: skip
             for linear_solver in args.linear_solvers:
-                options = SolveOptions(linear_solver=linear_solver, ipopt=ipopt)
+                options = SolveOptions(linear_solver=linear_solver, **fields, ipopt=ipopt)
                 runs = [solve(design, args.scenario, options) for _ in range(args.repeats)]
                 last = runs[-1]
                 wall = statistics.median(r.solve_time for r in runs)

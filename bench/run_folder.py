@@ -1,5 +1,6 @@
-"""What the benchmarks that replay a finished co-design run share: opening its output folder, and
-reading option sets given on the command line."""
+"""What the benchmarks that replay a finished co-design run share: opening its output folder,
+sampling the missions it flew, solving them in a pool of processes, and reading option sets
+given on the command line."""
 
 from __future__ import annotations
 
