@@ -43,6 +43,11 @@ SupernodalLdl::Relaxation requested_relaxation() {
     if (in >> given.always_merge_columns >> given.small_columns >> given.small_zero_fraction >>
         given.medium_columns >> given.medium_zero_fraction >> given.large_zero_fraction)
       r = given;
+    else  // a developers' hook, but a comparison must not run on the defaults unawares
+      std::fprintf(stderr,
+                   "morphdrone: MORPHDRONE_LDL_RELAXATION=\"%s\" ignored; expected six numbers "
+                   "(int int real int real real)\n",
+                   text);
   }
   return r;
 }
