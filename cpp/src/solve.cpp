@@ -1,5 +1,6 @@
 // Ipopt interface, initial guess and result extraction of one trajectory optimisation.
 #include <IpIpoptApplication.hpp>
+#include <IpRegOptions.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
 #include <algorithm>
@@ -643,6 +644,42 @@ void report_violations(Transcription& t, const std::vector<double>& x, const cha
   t.invalidate();
 }
 
+// Sets an Ipopt option given as text by its registered type, so that "3" is a number for a real
+// option (perturb_inc_fact) and an integer for an integer one (max_soc). Returns what is wrong,
+// empty when the option was set.
+std::string set_ipopt_option(Ipopt::IpoptApplication& app, const std::string& name,
+                             const std::string& value) {
+  const Ipopt::SmartPtr<const Ipopt::RegisteredOption> option =
+      app.RegOptions()->GetOption(name);
+  if (!Ipopt::IsValid(option))
+    return "unknown Ipopt option '" + name + "' (see Ipopt's options reference)";
+  auto& o = *app.Options();
+  char* end = nullptr;
+  bool set = false;
+  switch (option->Type()) {
+    case Ipopt::OT_Integer: {
+      const long v = std::strtol(value.c_str(), &end, 10);
+      if (value.empty() || *end != '\0')
+        return "Ipopt option '" + name + "' takes an integer, not '" + value + "'";
+      set = o.SetIntegerValue(name, static_cast<Ipopt::Index>(v));
+      break;
+    }
+    case Ipopt::OT_Number: {
+      const double v = std::strtod(value.c_str(), &end);
+      if (value.empty() || *end != '\0')
+        return "Ipopt option '" + name + "' takes a number, not '" + value + "'";
+      set = o.SetNumericValue(name, v);
+      break;
+    }
+    default:
+      set = o.SetStringValue(name, value);
+  }
+  if (!set)
+    return "Ipopt refused " + name + " = '" + value +
+           "' (out of its range or not one of its values)";
+  return {};
+}
+
 }  // namespace
 
 void validate(const Model& model, const Scenario& sc, const Limits& limits) {
@@ -819,19 +856,9 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     // paper-preset run (bench/bench_run_options.py) 261 s against 278 s and two more solved;
     // 0.95 solved 28 of 100 against 81 (docs/optimiser.md).
     o.SetNumericValue("perturb_dec_fact", 0.6);
-    for (const auto& [name, value] : options.ipopt) {
-      char* end = nullptr;
-      long iv = std::strtol(value.c_str(), &end, 10);
-      if (end && *end == '\0' && !value.empty()) {
-        o.SetIntegerValue(name, static_cast<int>(iv));
-        continue;
-      }
-      double dv = std::strtod(value.c_str(), &end);
-      if (end && *end == '\0' && !value.empty())
-        o.SetNumericValue(name, dv);
-      else
-        o.SetStringValue(name, value);
-    }
+    for (const auto& [name, value] : options.ipopt)
+      if (const std::string error = set_ipopt_option(*app, name, value); !error.empty())
+        throw std::invalid_argument("SolveOptions.ipopt: " + error);
     if (const char* test = std::getenv("MORPHDRONE_DERIVATIVE_TEST")) {  // developers' check
       o.SetStringValue("derivative_test", test);
       o.SetNumericValue("derivative_test_tol", 1e-5);

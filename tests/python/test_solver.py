@@ -134,6 +134,25 @@ def test_bad_inputs_are_refused_before_solving():
         Scenario(name="x", knots=10, checkpoints=())  # empty scenario
 
 
+def test_ipopt_options_are_set_by_their_type_and_bad_ones_refused():
+    design = load_example(DESIGN)
+    one = {"max_iterations": 1, "retry": False}
+    # "3" is a number for a real option and an integer for an integer one
+    tr = solve(
+        design, straight(), SolveOptions(**one, ipopt={"perturb_inc_fact": "3", "max_soc": "2"})
+    )
+    assert tr.status_text == "Maximum_Iterations_Exceeded"
+    for ipopt, message in [
+        ({"no_such_option": "1"}, "unknown Ipopt option 'no_such_option'"),
+        ({"max_soc": "2.5"}, "'max_soc' takes an integer"),
+        ({"perturb_inc_fact": "fast"}, "'perturb_inc_fact' takes a number"),
+        ({"perturb_inc_fact": "0.5"}, "refused perturb_inc_fact"),  # must be > 1
+        ({"mu_strategy": "fastest"}, "refused mu_strategy"),
+    ]:
+        with pytest.raises(ValueError, match=message):
+            solve(design, straight(), SolveOptions(**one, ipopt=ipopt))
+
+
 def test_start_inside_sphere_is_refused_by_the_scenario():
     with pytest.raises(ValueError, match="obstacle"):
         straight(knots=10, obstacles=(Sphere(np.zeros(3), 2.0),))
