@@ -251,6 +251,8 @@ PYBIND11_MODULE(_core, m) {
       py::arg("joints_per_wing"), py::arg("x"), py::arg("x_prev"), py::arg("dt"), py::arg("params"),
       py::arg("lam"), py::arg("repeats") = 21);
 
+  m.def("check_ipopt_options", &check_ipopt_options, py::arg("options"),
+        "Raises ValueError for an Ipopt option Ipopt does not know or a value it refuses.");
   m.def("ldl_solver_available", &ldl_solver_available,
         "Whether this build has the LDL^T linear solver (SolveOptions.linear_solver = 'ldl').");
   m.def("validate", &validate, py::arg("model"), py::arg("scenario"), py::arg("limits"));

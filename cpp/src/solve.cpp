@@ -682,6 +682,14 @@ std::string set_ipopt_option(Ipopt::IpoptApplication& app, const std::string& na
 
 }  // namespace
 
+void check_ipopt_options(const std::map<std::string, std::string>& options) {
+  // without a console journal: Ipopt would print its own message for every refused value
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = new Ipopt::IpoptApplication(false);
+  for (const auto& [name, value] : options)
+    if (const std::string error = set_ipopt_option(*app, name, value); !error.empty())
+      throw std::invalid_argument("SolveOptions.ipopt: " + error);
+}
+
 void validate(const Model& model, const Scenario& sc, const Limits& limits) {
   const int nj = model.n_joints();
   if (sc.knots < 2 || sc.knots > 100000)

@@ -184,8 +184,12 @@ def test_presets():
         ({"scenarios": []}, ["scenarios", "non-empty"]),
         ({"scenarios": ["slalm:v=8"]}, ["scenarios[0]", "slalm"]),
         ({"solver": {"max_cpu": 3}}, ["solver.max_cpu", "max_cpu_time"]),
+        ({"solver": {"ipopt": {"mu_stratgy": "monotone"}}},
+         ["solver", "unknown Ipopt option 'mu_stratgy'"]),
         ({"evaluator": "magic"}, ["evaluator", "solver, surrogate"]),
         ({"populaton": 8}, ["populaton", "allowed"]),
+        ({"warm_start": "parent"}, ["warm_start", "'parent'", "own"]),
+        ({"warm_start": "own", "screening": False}, ["warm_start: own", "needs screening"]),
     ],
 )  # fmt: skip
 def test_bad_run_files(tmp_path, change, words):
@@ -546,3 +550,24 @@ def test_small_search_with_the_solver(tmp_path):
     assert s["front"] and s["front_feasible"] >= 1
     assert Design.from_yaml(out / "picked.yaml").joints[0].kind == "twist"
     assert s["solves"] + s["looked_up"] + s["repeats"] == cfg.population * (cfg.generations + 1)
+
+
+def test_own_warm_start_flies_later_scenarios_from_the_first(tmp_path):
+    # the same tiny search through two missions, the second started from the first's trajectory
+    second = "validation:d=30,gamma=10,r=0,v=10,pitch=3"
+    cfg = RunConfig.from_dict({**REAL, "scenarios": [SCENARIO, second], "warm_start": "own",
+                               "screening": "all", "generations": 0})  # fmt: skip
+    out = tmp_path / "own"
+    run_codesign(cfg, out, workers=1, progress=False)
+    rows = ResultStore(out / "results.sqlite").results()
+    names = {r["scenario_id"]: r["scenario_name"] for r in rows}
+    firsts = {r["design_id"]: r for r in rows if names[r["scenario_id"]] == SCENARIO}
+    later = [r for r in rows if names[r["scenario_id"]] == second and r["iterations"]]
+    assert any(f["success"] for f in firsts.values()) and later
+    for r in later:  # flown only after the first succeeded, and from its trajectory
+        assert firsts[r["design_id"]]["success"]
+        extra = r["extra"]
+        assert extra["warm_started"] and extra["warm_start_from"] == r["design_id"], extra
+        assert extra["attempts"][0].startswith("own"), extra
+    for f in firsts.values():
+        assert not f["extra"]["warm_started"]

@@ -151,6 +151,8 @@ def test_ipopt_options_are_set_by_their_type_and_bad_ones_refused():
     ]:
         with pytest.raises(ValueError, match=message):
             solve(design, straight(), SolveOptions(**one, ipopt=ipopt))
+        with pytest.raises(ValueError, match=message):  # before any solve
+            SolveOptions(ipopt=ipopt).validate()
 
 
 def test_start_inside_sphere_is_refused_by_the_scenario():

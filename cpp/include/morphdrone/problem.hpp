@@ -130,6 +130,10 @@ struct Trajectory {
 // (NaN, knots out of range, a start inside an obstacle, ...).
 void validate(const Model& model, const Scenario& scenario, const Limits& limits);
 
+// Throws std::invalid_argument for an Ipopt option of SolveOptions::ipopt that Ipopt does not
+// know or whose value it refuses (each is set by the type Ipopt registered for it).
+void check_ipopt_options(const std::map<std::string, std::string>& options);
+
 // Whether this build has the LDL^T linear solver (SolveOptions::linear_solver = "ldl"; it needs
 // Ipopt's plug-in headers at build time, cmake/IpoptPluginHeaders.cmake).
 bool ldl_solver_available();

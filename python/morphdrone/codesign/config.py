@@ -7,7 +7,9 @@
     seed: 1
     scenarios: [slalom:v=8,pitch=0, ...]   # built-in names or scenario YAML files
     solver: {max_cpu_time: 60}             # any SolveOptions field
-    warm_start: false           # true: start a child's solve from a parent's trajectory
+    warm_start: false           # true: start a child's solve from a parent's trajectory;
+                                # own: start each scenario after the first from the design's own
+                                # trajectory of the first scenario (needs screening)
     screening: false            # true: fly the first scenario first; a design that fails it is
                                 # not flown through the others, which count as failed. all: fly
                                 # the scenarios one after the other in the listed order; a design
@@ -92,7 +94,7 @@ class RunConfig:
     seed: int = 1
     scenarios: tuple[str, ...] = ()
     solver: dict[str, Any] = field(default_factory=dict)
-    warm_start: bool = False
+    warm_start: bool | str = False  # False, True (from a parent) or "own" (first scenario)
     screening: bool | str = False  # False, True (the first scenario) or "all" (each in turn)
     precheck: bool = False
     initial_designs: tuple[str, ...] = ()
@@ -233,12 +235,24 @@ class RunConfig:
             SolveOptions(**solver).validate()
         except (TypeError, ValueError) as exc:
             raise CodesignError(f"solver: {exc}") from exc
-        warm = _bool(merged.get("warm_start", False), "warm_start")
+        warm = merged.get("warm_start", False)
+        if not isinstance(warm, bool) and warm != "own":
+            raise CodesignError(
+                f"warm_start must be false, true (from a parent's trajectory) or own (from the "
+                f"design's trajectory of the first scenario), got {warm!r}"
+            )
         screening = merged.get("screening", False)
         if not isinstance(screening, bool) and screening != "all":
             raise CodesignError(
                 f"screening must be true (the first scenario), false or all (each scenario in "
                 f"turn), got {screening!r}"
+            )
+        if warm == "own" and not screening:
+            # the first scenario must be solved before the others start from it; without
+            # screening they run side by side and whether the trajectory exists yet is a race
+            raise CodesignError(
+                "warm_start: own needs screening (true or all): the first scenario is flown "
+                "before the others start from its trajectory"
             )
         precheck = _bool(merged.get("precheck", False), "precheck")
         initial = merged.get("initial_designs") or []

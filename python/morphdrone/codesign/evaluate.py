@@ -55,7 +55,9 @@ def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]
     """Trajectory optimisation of the candidate through the scenario. With a parent's trajectory
     the first attempt is warm, alone (no retry, a quarter of the iterations); if it fails, the
     normal cold solve follows (with the configured retry), so a design is never judged by a
-    parent's poor guess and a useless warm start costs at most a quarter attempt."""
+    parent's poor guess and a useless warm start costs at most a quarter attempt. With
+    warm_start own the design's own trajectory of the first scenario is the start of the one
+    solve (with the configured budget and retry)."""
     from morphdrone.solver import SolveOptions, Trajectory, solve
 
     opts = SolveOptions(**options.get("solver", {}))
@@ -66,13 +68,25 @@ def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]
             return {"success": False, "status": f"not flown: {reason}", "prechecked": True,
                     "solve_time": time.perf_counter() - t0}  # fmt: skip
     warm, warm_note = None, None
+    own = options.get("warm_start") == "own"
     if options.get("warm_start") and candidate.warm_start:
-        try:
-            warm = Trajectory.load(candidate.warm_start)
-        except (OSError, ValueError, KeyError) as exc:  # missing or partial file: solve cold
-            warm_note = f"warm start unreadable: {exc}"
+        if own and not Path(candidate.warm_start).is_file():
+            # the first scenario failed (then screening skips this one) or its trajectory could
+            # not be saved (a Dask worker without the run folder)
+            warm_note = "no trajectory of the first scenario: solved cold"
+        else:
+            try:
+                warm = Trajectory.load(candidate.warm_start)
+            except (OSError, ValueError, KeyError) as exc:  # missing or partial file: cold
+                warm_note = f"warm start unreadable: {exc}"
     traj, attempts, cold_after_warm = None, [], False
-    if warm is not None:
+    if warm is not None and own:
+        # The same design through a neighbouring mission: on 260 missions of a paper-preset run
+        # this solved more of them than a cold start, in a quarter fewer iterations, with the
+        # whole budget and no cold solve after it (docs/codesign.md, "Warm starts").
+        traj = solve(candidate.design, scenario, opts, warm_start=warm)
+        attempts.append(f"own x{traj.attempts}: {traj.status_text}")
+    elif warm is not None:
         # The warm starts that worked in bench_codesign took 10-21 iterations: a quarter of the
         # budget bounds what a useless one adds to a child that cannot fly.
         warm_opts = dataclasses.replace(

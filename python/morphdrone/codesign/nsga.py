@@ -245,9 +245,17 @@ class CodesignRun:
     # ---- evaluation -------------------------------------------------------------------------
 
     def _warm_start(self, ind: Individual, scenario_id: str) -> tuple[str | None, str | None]:
-        """A parent's trajectory for this scenario when the parent has as many joints."""
+        """Where the solve of this scenario starts from: with warm_start own, the design's own
+        trajectory of the first scenario (solved in an earlier screening phase, so the file
+        need not exist yet); with true, a parent's trajectory for this scenario when the parent
+        has as many joints."""
         if not self.config.warm_start:
             return None, None
+        if self.config.warm_start == "own":
+            first = self.scenario_ids[0]
+            if scenario_id == first:
+                return None, None
+            return str(trajectory_path(self.traj_dir, ind.design_id, first)), ind.design_id
         for pid, pjoints in ind.parents:
             if pid != ind.design_id and pjoints == ind.n_joints:
                 p = trajectory_path(self.traj_dir, pid, scenario_id)
