@@ -912,7 +912,8 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     result.function_time += nlp->eval_seconds_;
     result.status = static_cast<int>(status);
     if (Ipopt::IsValid(app->Statistics())) result.iterations += app->Statistics()->IterationCount();
-    result.success = status == Ipopt::Solve_Succeeded;
+    result.success = status == Ipopt::Solve_Succeeded ||
+                     (options.acceptable_is_success && status == Ipopt::Solved_To_Acceptable_Level);
     if (!nlp->solution_.empty()) {
       best = nlp->solution_;
       result.objective = nlp->objective_;

@@ -10,6 +10,7 @@ frame (z up), in degrees, as in ROS REP-103: positive pitch is nose DOWN.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -37,12 +38,23 @@ class SolveOptions:
     retry: bool = True
     # stop an attempt after this many iterations in a row in Ipopt's restoration phase (0: none)
     max_restoration_iterations: int = 0
+    # Ipopt's Solved_To_Acceptable_Level counts as a success (criteria: acceptable_tolerance and
+    # Ipopt's acceptable_* options in `ipopt`); the presets of the co-design use it
+    acceptable_is_success: bool = False
     speed_limit: float | None = None  # None: the description's (25 m/s)
     angular_rate_limit: float | None = None  # 1 rad/s
     angular_acceleration_limit: float | None = None  # 10 rad/s^2
     time_step_min: float = 1e-3
     time_step_max: float = 0.1
     ipopt: dict = field(default_factory=dict)  # any other Ipopt option by name
+
+    def to_dict(self) -> dict:
+        """The fields as a dict, for keying stored results. Fields added since stores exist
+        appear only when they differ from their default, so older stores keep their keys."""
+        d = dataclasses.asdict(self)
+        if not d["acceptable_is_success"]:
+            del d["acceptable_is_success"]
+        return d
 
     def validate(self) -> None:
         def positive(name):
@@ -63,6 +75,11 @@ class SolveOptions:
             raise ValueError(
                 f"SolveOptions.max_restoration_iterations must be an int >= 0, got {m!r}"
             )
+        for name in ("retry", "acceptable_is_success"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(
+                    f"SolveOptions.{name} must be true or false, got {getattr(self, name)!r}"
+                )
         if self.time_step_min >= self.time_step_max:
             raise ValueError("SolveOptions.time_step_min must be below time_step_max")
         solvers = ("auto", "ldl", "mumps", "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso")
@@ -351,6 +368,7 @@ def solve(
     opts.print_level = options.print_level
     opts.retry = options.retry
     opts.max_restoration_iterations = options.max_restoration_iterations
+    opts.acceptable_is_success = bool(options.acceptable_is_success)
     opts.ipopt = {str(k): str(v) for k, v in options.ipopt.items()}
     core_sc = core_scenario(scenario)
     lim = limits_of(desc, options)

@@ -147,7 +147,11 @@ def test_presets():
     assert set(paper.scenarios) == {s.name for s in codesign_scenarios()}
     # screening on the nominal slalom, the level-flight precheck, bounded solves
     assert paper.screening and paper.precheck and paper.scenarios[0] == "slalom:v=10,pitch=0"
-    assert paper.solver == {"max_iterations": 200, "retry": False, "max_restoration_iterations": 30}
+    bounds = {"max_iterations": 200, "retry": False, "max_restoration_iterations": 30}
+    assert {k: paper.solver[k] for k in bounds} == bounds
+    # an acceptable-level solve counts, as feasible as a converged one (Ipopt's constr_viol_tol)
+    assert paper.solver["acceptable_is_success"] and paper.solve_options().acceptable_is_success
+    assert float(paper.solver["ipopt"]["acceptable_constr_viol_tol"]) == 1e-4
     assert paper.design_space.size > 10**13
     assert paper.design_space.wing["aspect_ratio"] == (2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0)
     quick = load_preset("quick")

@@ -155,6 +155,19 @@ def test_ipopt_options_are_set_by_their_type_and_bad_ones_refused():
             SolveOptions(ipopt=ipopt).validate()
 
 
+def test_acceptable_level_counts_as_success_only_when_asked():
+    design = load_example(DESIGN)
+    # criteria loose enough to stop at the second iteration
+    loose = {"acceptable_iter": "1", "acceptable_constr_viol_tol": "1e3",
+             "acceptable_compl_inf_tol": "1e3", "acceptable_dual_inf_tol": "1e10"}  # fmt: skip
+    base = {"retry": False, "acceptable_tolerance": 1e6, "ipopt": loose}
+    strict = solve(design, straight(), SolveOptions(**base))
+    assert strict.status_text == "Solved_To_Acceptable_Level" and not strict.success
+    counted = solve(design, straight(), SolveOptions(**base, acceptable_is_success=True))
+    assert counted.status_text == "Solved_To_Acceptable_Level" and counted.success
+    assert counted.iterations == strict.iterations < 5
+
+
 def test_start_inside_sphere_is_refused_by_the_scenario():
     with pytest.raises(ValueError, match="obstacle"):
         straight(knots=10, obstacles=(Sphere(np.zeros(3), 2.0),))

@@ -87,7 +87,11 @@ struct SolveOptions {
   // Stop an attempt after this many consecutive iterations in Ipopt's restoration phase (0: no
   // limit). A design that cannot fly a mission typically spends its whole budget there.
   int max_restoration_iterations = 0;
-  // Any other Ipopt option, by name; values are parsed as integer, then number, else string.
+  // Count Ipopt's Solved_To_Acceptable_Level as a success (its criteria: acceptable_tolerance
+  // and Ipopt's acceptable_* options). For searches that rank many designs; the status text
+  // still says which level was reached.
+  bool acceptable_is_success = false;
+  // Any other Ipopt option, by name, as text; each is set by the type Ipopt registered for it.
   std::map<std::string, std::string> ipopt;
 };
 

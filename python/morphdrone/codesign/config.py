@@ -124,7 +124,7 @@ class RunConfig:
         if self.precheck:  # only when on, so stores of runs without it keep their keys
             opts["precheck"] = True
         if self.evaluator == "solver":
-            opts["solver"] = dataclasses.asdict(self.solve_options())
+            opts["solver"] = self.solve_options().to_dict()
         else:
             opts["delay"] = self.evaluator_delay
         return opts

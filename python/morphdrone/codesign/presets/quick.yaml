@@ -22,7 +22,20 @@ scenarios:
 # An attempt also ends after 30 iterations in a row in restoration (where a design that cannot
 # fly spends its budget): on the paper preset's first 4 generations the same 635 solves and
 # front in 19% less time; on the quick preset the same front (docs/codesign.md).
-solver: {max_iterations: 200, retry: false, max_restoration_iterations: 30}
+# A TO also ends, as a success, once it is as feasible as a converged one (Ipopt's default
+# constr_viol_tol, 1e-4) and its objective has changed by less than 1e-4 (relative) in each of
+# 5 iterations: a slow solve spends most of its iterations creeping towards the optimum with the
+# Hessian perturbed (docs/optimiser.md). On 280 missions of a paper-preset run: 15-16 % fewer
+# iterations, the same missions solved (one more), objective within 1.3e-4 of the converged one
+# at the 90th percentile and 0.4 % at worst (docs/codesign.md).
+solver:
+  max_iterations: 200
+  retry: false
+  max_restoration_iterations: 30
+  acceptable_is_success: true
+  acceptable_tolerance: 1.0
+  ipopt: {acceptable_iter: 5, acceptable_constr_viol_tol: 1.0e-4, acceptable_obj_change_tol: 1.0e-4,
+          acceptable_compl_inf_tol: 1.0e-3}
 # Children are solved cold, from our initial guess, not from a parent's trajectory: replayed on
 # 60 warm-started solves of an earlier paper-preset run, cold took 131 s against 163 s with the
 # same 45 successes (bench/bench_warm_start.py), and the paper preset's generations 4-7 took
