@@ -40,7 +40,8 @@ def solve_pair(job: dict) -> list[dict]:
         t = solve(design, scenario, SolveOptions(**{**base, **fields, "ipopt": ipopt}))
         out.append({"success": bool(t.success), "iterations": t.iterations,
                     "wall": time.perf_counter() - t0, "energy": t.energy,
-                    "time": t.mission_time, "status": t.status_text})  # fmt: skip
+                    "time": t.mission_time, "objective": t.objective,
+                    "status": t.status_text})  # fmt: skip
     return out
 
 
@@ -60,21 +61,25 @@ def main() -> None:
              "sets": args.option_sets} for d, s in missions]  # fmt: skip
     print(f"{len(jobs)} missions of {args.run}, {args.workers} processes", file=sys.stderr)
     results = run_jobs(solve_pair, jobs, args.workers)
-    print("options | solved | iterations median / total | solve time [s] | outcomes changed "
-          "| energy, mission time vs first: median / max relative difference")  # fmt: skip
-    print("---|---|---|---|---|---")
+    print("options | solved (at the acceptable level) | iterations median / total | solve time [s] "
+          "| outcomes changed | energy, mission time vs first: median / max relative difference "
+          "| objective vs first: median / p90 / max")  # fmt: skip
+    print("---|---|---|---|---|---|---")
     for i, text in enumerate(args.option_sets):
         mine = [r[i] for r in results]
         base = [r[0] for r in results]
         both = [(m, b) for m, b in zip(mine, base, strict=True) if m["success"] and b["success"]]
         de = [abs(m["energy"] / b["energy"] - 1) for m, b in both] or [0.0]
         dt = [abs(m["time"] / b["time"] - 1) for m, b in both] or [0.0]
+        do = sorted(abs(m["objective"] / b["objective"] - 1) for m, b in both) or [0.0]
         changed = sum(m["success"] != b["success"] for m, b in zip(mine, base, strict=True))
-        print(f"{text} | {sum(m['success'] for m in mine)}/{len(mine)} | "
+        acceptable = sum(m["success"] and m["status"] == "Solved_To_Acceptable_Level" for m in mine)
+        print(f"{text} | {sum(m['success'] for m in mine)}/{len(mine)} ({acceptable}) | "
               f"{statistics.median(m['iterations'] for m in mine):.0f} / "
               f"{sum(m['iterations'] for m in mine)} | {sum(m['wall'] for m in mine):.0f} | "
               f"{changed} | {statistics.median(de):.1e} / {max(de):.1e}, "
-              f"{statistics.median(dt):.1e} / {max(dt):.1e}")  # fmt: skip
+              f"{statistics.median(dt):.1e} / {max(dt):.1e} | {statistics.median(do):.1e} / "
+              f"{do[int(0.9 * (len(do) - 1))]:.1e} / {do[-1]:.1e}")  # fmt: skip
 
 
 if __name__ == "__main__":
