@@ -81,9 +81,10 @@ def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]
                 warm_note = f"warm start unreadable: {exc}"
     traj, attempts, cold_after_warm = None, [], False
     if warm is not None and own:
-        # The same design through a neighbouring mission: on 260 missions of a paper-preset run
-        # this solved more of them than a cold start, in a quarter fewer iterations, with the
-        # whole budget and no cold solve after it (docs/codesign.md, "Warm starts").
+        # The same design through a neighbouring mission, with the whole budget and no cold
+        # solve after a failure (that would cost more than the start saves). On 260 missions of
+        # a paper-preset run: 11 % fewer iterations, but 4 fewer solved; hence not the default
+        # (docs/codesign.md, "Warm starts").
         traj = solve(candidate.design, scenario, opts, warm_start=warm)
         attempts.append(f"own x{traj.attempts}: {traj.status_text}")
     elif warm is not None:
