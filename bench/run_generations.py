@@ -1,13 +1,14 @@
 """Per generation of a co-design run (finished, killed or still going): wall time, solves,
 failures, CPU seconds and Ipopt iterations of the TOs, new designs, and the projected time of
-the whole run.
+the whole run, then the TOs by the designs' number of joints per wing (what a generation costs
+depends mostly on how many of its designs have three).
 
 A generation's wall time runs from the previous checkpoint (`checkpoints/gen_NNNN.pkl`, written
 when a generation ends) to its own; the first one's from the first stored result. Results are
 assigned to generations by their `created_at` time. The projection is generation 0 plus the
 remaining generations at the median of the last five.
 
-    python bench/run_generations.py /work/runs/paper_s7
+    python bench/run_generations.py /work/runs/paper_s7 --generations 100
 """
 
 from __future__ import annotations
@@ -56,9 +57,34 @@ def main() -> None:
         print(f"\n{len(walls)} of {total} generations in {sum(walls):.0f} s; projected "
               f"{projected / 3600:.1f} h (generation 0 + {total - 1} x the median of the last "
               f"five, {later:.0f} s)")  # fmt: skip
+    print_by_joints(db)
     if isinstance(run_file.get("solver"), dict):
         print(
             "solver options:", yaml.safe_dump(run_file["solver"], default_flow_style=True).strip()
+        )
+
+
+def print_by_joints(db) -> None:
+    """Solves, successes, iterations per success and cost per iteration by joints per wing."""
+    joints = {did: len(yaml.safe_load(text).get("joints") or [])
+              for did, text in db.execute("select design_id, yaml from designs")}  # fmt: skip
+    rows: dict[int, list[float]] = {}
+    for did, ok, t, it in db.execute(
+        "select design_id, success, solve_time, iterations from results where iterations > 0"
+    ):
+        r = rows.setdefault(joints.get(did, -1), [0, 0, 0, 0.0, 0])
+        r[0] += 1
+        if ok:
+            r[1], r[2], r[3] = r[1] + 1, r[2] + it, r[3] + t
+        else:
+            r[4] += it
+    print("\njoints per wing | solves | succeeded | iterations per success | ms per iteration "
+          "(successes) | iterations of the failures")  # fmt: skip
+    print("---|---|---|---|---|---")
+    for n, (solves, ok, it, t, failed_it) in sorted(rows.items()):
+        print(
+            f"{n} | {solves} | {ok} | {it / max(ok, 1):.0f} | {1000 * t / max(it, 1):.1f} | "
+            f"{failed_it}"
         )
 
 
