@@ -88,10 +88,13 @@ class SolveOptions:
                 f"SolveOptions.linear_solver = {self.linear_solver!r}: allowed are auto, ldl "
                 "(ours), mumps (Debian's Ipopt) or an HSL/Pardiso solver your Ipopt was built with"
             )
-        from . import _core
+        if self.ipopt:  # the compiled core only when there is something to check
+            from . import _core
 
-        _core.check_ipopt_options({str(k): str(v) for k, v in self.ipopt.items()})
+            _core.check_ipopt_options({str(k): str(v) for k, v in self.ipopt.items()})
         if self.linear_solver == "ldl":
+            from . import _core
+
             if not _core.ldl_solver_available():
                 raise ValueError(
                     "SolveOptions.linear_solver = 'ldl': this build has no LDL^T solver (Ipopt's "
