@@ -14,14 +14,12 @@ compares with the cold solve's where both succeeded (another local optimum may b
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import random
 import statistics
 import time
 
-import numpy as np
 import yaml
-from run_folder import add_run_argument, open_run, run_jobs
+from run_folder import add_run_argument, open_run, primal_only, run_jobs
 
 STARTS = ("cold", "own", "own_primal")
 
@@ -35,12 +33,7 @@ def solve_three_ways(job: dict) -> dict:
     scenario = Scenario.from_dict(yaml.safe_load(job["scenario"]))
     options = SolveOptions(**job["solver"])
     own = Trajectory.load(job["first_trajectory"])
-    primal = dataclasses.replace(
-        own,
-        constraint_multipliers=np.zeros(0),
-        bound_multipliers_lower=np.zeros(0),
-        bound_multipliers_upper=np.zeros(0),
-    )
+    primal = primal_only(own)
     out = {}
     for name, start in zip(STARTS, (None, own, primal), strict=True):
         t0 = time.perf_counter()

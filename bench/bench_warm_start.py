@@ -32,9 +32,8 @@ import statistics
 import time
 from pathlib import Path
 
-import numpy as np
 import yaml
-from run_folder import add_run_argument, open_run
+from run_folder import add_run_argument, open_run, primal_only
 
 STRATEGIES = ("dual", "primal", "own", "cold")
 
@@ -53,12 +52,7 @@ def _solve_triple(job: dict) -> dict:
     )
     run = Path(job["run"]) / "trajectories"
     parent = Trajectory.load(trajectory_path(run, job["parent"], job["scenario_id"]))
-    primal = dataclasses.replace(
-        parent,
-        constraint_multipliers=np.zeros(0),
-        bound_multipliers_lower=np.zeros(0),
-        bound_multipliers_upper=np.zeros(0),
-    )
+    primal = primal_only(parent)
     own = None
     if job["own_scenario_id"]:
         p = trajectory_path(run, job["design_id"], job["own_scenario_id"])

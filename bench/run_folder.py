@@ -61,6 +61,22 @@ def flown_missions(db: sqlite3.Connection, count: int, seed: int) -> list[tuple[
     return [(designs[d], names[s]) for d, s in rows[:count]]
 
 
+def primal_only(trajectory: Any) -> Any:
+    """The trajectory without its multipliers: a warm start from the primal alone (Ipopt's usual
+    barrier start rather than a primal-dual one)."""
+    import dataclasses
+
+    import numpy as np
+
+    empty = np.zeros(0)
+    return dataclasses.replace(
+        trajectory,
+        constraint_multipliers=empty,
+        bound_multipliers_lower=empty,
+        bound_multipliers_upper=empty,
+    )
+
+
 def run_jobs(function: Callable[[dict], Any], jobs: list[dict], workers: int) -> list[Any]:
     """function(job) for every job in `workers` spawned processes, in order, with a counter on
     stderr."""
