@@ -131,6 +131,7 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("retry", &SolveOptions::retry)
       .def_readwrite("max_restoration_iterations", &SolveOptions::max_restoration_iterations)
       .def_readwrite("acceptable_is_success", &SolveOptions::acceptable_is_success)
+      .def_readwrite("joint_acceleration_weight", &SolveOptions::joint_acceleration_weight)
       .def_readwrite("ipopt", &SolveOptions::ipopt);
 
   py::class_<Trajectory> traj(m, "Trajectory");

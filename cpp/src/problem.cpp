@@ -259,6 +259,16 @@ Transcription::Transcription(const Model& model, const Scenario& scenario, const
       for (int a = 0; a < n; ++a)
         for (int b = 0; b <= a; ++b) c.hess_slot.push_back(slot(c.columns[a], c.columns[b]));
     }
+  if (options_.joint_acceleration_weight > 0)
+    for (int k = 0; k <= N_; ++k)
+      for (int j = 0; j < nj_; ++j) {
+        const int v = variable(k, xv_.s_ddot() + j);
+        const double limit = limits_.joint_acceleration[j];
+        accel_var_.push_back(v);
+        accel_slot_.push_back(slot(v, v));
+        accel_weight_.push_back(options_.joint_acceleration_weight /
+                                (limit > 0 && std::isfinite(limit) ? limit * limit : 1.0));
+      }
 
   y_.assign(N_ + 1, Eigen::VectorXd::Zero(ny_));
   jac_values_.assign(N_ + 1, std::vector<double>(jac_sp_.nnz()));
@@ -429,6 +439,8 @@ double Transcription::objective(const double* x) {
   for (int k = 1; k <= N_; ++k) f += options_.controller_weight * x[time_step_variable(k)];
   for (int k : energy_knots_) f += y_[k][yo_.energy()];
   for (const auto& c : cost_composites_) f += composite_value(c, y_[c.knot]);
+  for (size_t i = 0; i < accel_var_.size(); ++i)
+    f += accel_weight_[i] * x[accel_var_[i]] * x[accel_var_[i]];
   return f;
 }
 
@@ -445,6 +457,8 @@ void Transcription::objective_gradient(const double* x, double* grad) {
       for (auto [p, zc] : jac_rows_of_output_[c.outputs[m]])
         if (zmap_[c.knot][zc] >= 0) grad[zmap_[c.knot][zc]] += dphi[m] * jac_values_[c.knot][p];
   }
+  for (size_t i = 0; i < accel_var_.size(); ++i)
+    grad[accel_var_[i]] += 2 * accel_weight_[i] * x[accel_var_[i]];
 }
 
 void Transcription::constraints(const double* x, double* g) {
@@ -531,6 +545,8 @@ void Transcription::hessian(const double* x, double obj_factor, const double* la
     for (size_t p = 0; p < slots.size(); ++p)
       if (slots[p] >= 0) values[slots[p]] += hess_values_[p];
   }
+  for (size_t i = 0; i < accel_slot_.size(); ++i)
+    values[accel_slot_[i]] += 2 * obj_factor * accel_weight_[i];
 }
 
 }  // namespace morphdrone

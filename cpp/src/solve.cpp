@@ -127,8 +127,49 @@ class Nlp : public Ipopt::TNLP {
     ScopedTimer timer{eval_seconds_};
     if (new_x) t_.invalidate();
     t_.hessian(x, obj_factor, lambda, values);
+    if (std::getenv("MORPHDRONE_BLOCKING_LOG")) log_blocking(x);
     return true;
   }
+  // developers' diagnostic: which bounds the last step came close to (fraction to the boundary)
+  void log_blocking(const double* x) {
+    const int n = t_.n_variables(), m = t_.n_constraints();
+    std::vector<double> g(m);
+    t_.constraints(x, g.data());
+    if (!prev_x_.empty()) {
+      std::vector<std::pair<double, std::string>> hits;
+      auto check = [&](double now, double before, double lo, double hi, const std::string& what) {
+        if (std::isfinite(lo) && lo > -1e19 && before - lo > 0) {
+          double r = (now - lo) / (before - lo);
+          if (r < 0.05) hits.emplace_back(r, what + " lower");
+        }
+        if (std::isfinite(hi) && hi < 1e19 && hi - before > 0) {
+          double r = (hi - now) / (hi - before);
+          if (r < 0.05) hits.emplace_back(r, what + " upper");
+        }
+      };
+      const int nx = t_.nx();
+      for (int i = 0; i < n; ++i) {
+        if (t_.x_lower()[i] == t_.x_upper()[i]) continue;
+        std::string what = i < (t_.knots() + 1) * nx
+                               ? "var k" + std::to_string(i / nx) + " #" + std::to_string(i % nx)
+                               : "dt" + std::to_string(i - (t_.knots() + 1) * nx);
+        check(x[i], prev_x_[i], t_.x_lower()[i], t_.x_upper()[i], what);
+      }
+      for (int i = 0; i < m; ++i) {
+        if (t_.g_lower()[i] == t_.g_upper()[i]) continue;
+        check(g[i], prev_g_[i], t_.g_lower()[i], t_.g_upper()[i], t_.describe_constraint(i));
+      }
+      std::sort(hits.begin(), hits.end());
+      std::fprintf(stderr, "step %d:", ++step_);
+      for (size_t h = 0; h < std::min<size_t>(hits.size(), 4); ++h)
+        std::fprintf(stderr, " [%.3f %s]", hits[h].first, hits[h].second.c_str());
+      std::fprintf(stderr, " (%zu)\n", hits.size());
+    }
+    prev_x_.assign(x, x + n);
+    prev_g_ = g;
+  }
+  std::vector<double> prev_x_, prev_g_;
+  int step_ = 0;
   bool get_scaling_parameters(Number& obj_scaling, bool& use_x_scaling, Index n,
                               Number* x_scaling, bool& use_g_scaling, Index m,
                               Number* g_scaling) override {
@@ -166,6 +207,7 @@ class Nlp : public Ipopt::TNLP {
     lambda_.assign(lambda, lambda + m);
     objective_ = obj;
   }
+
 
   // multipliers: set before a warm start, filled by finalize_solution
   std::vector<double> z_lower_, z_upper_, lambda_;
@@ -779,6 +821,9 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     throw std::invalid_argument(
         "SolveOptions.linear_solver = \"ldl\": this build has no LDL^T solver (Ipopt's plug-in "
         "headers were missing when it was built); use \"auto\" or \"mumps\"");
+  if (!(std::isfinite(options.joint_acceleration_weight) && options.joint_acceleration_weight >= 0))
+    throw std::invalid_argument("SolveOptions.joint_acceleration_weight must be a finite number "
+                                ">= 0, got " + std::to_string(options.joint_acceleration_weight));
   // "auto" is ours when built, else MUMPS; any other name is one of Ipopt's linear solvers
   const bool ldl = options.linear_solver == "ldl" ||
                    (options.linear_solver == "auto" && ldl_solver_available());

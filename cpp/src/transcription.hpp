@@ -117,6 +117,10 @@ class Transcription {
   std::vector<int> hess_row_, hess_col_;
   std::vector<std::vector<int>> knot_hess_slot_;  // knot -> hessian nz -> slot (-1 unused)
   std::vector<std::pair<long long, int>> hess_index_;  // sorted (key, slot) during setup
+  // the joint accelerations of every knot, their Hessian diagonal slots and (1/limit)^2, for the
+  // cost term SolveOptions::joint_acceleration_weight
+  std::vector<int> accel_var_, accel_slot_;
+  std::vector<double> accel_weight_;
 
   std::vector<Eigen::VectorXd> y_;
   std::vector<std::vector<double>> jac_values_;

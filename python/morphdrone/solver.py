@@ -41,6 +41,9 @@ class SolveOptions:
     # Ipopt's Solved_To_Acceptable_Level counts as a success (criteria: acceptable_tolerance and
     # Ipopt's acceptable_* options in `ipopt`); the presets of the co-design use it
     acceptable_is_success: bool = False
+    # adds joint_acceleration_weight * (s_ddot / s_ddot_max)^2 per knot and joint to the cost
+    # (0: the paper's cost); see docs/optimiser.md, "Joint accelerations"
+    joint_acceleration_weight: float = 0.0
     speed_limit: float | None = None  # None: the description's (25 m/s)
     angular_rate_limit: float | None = None  # 1 rad/s
     angular_acceleration_limit: float | None = None  # 10 rad/s^2
@@ -54,6 +57,8 @@ class SolveOptions:
         d = dataclasses.asdict(self)
         if not d["acceptable_is_success"]:
             del d["acceptable_is_success"]
+        if not d["joint_acceleration_weight"]:
+            del d["joint_acceleration_weight"]
         return d
 
     def validate(self) -> None:
@@ -69,6 +74,11 @@ class SolveOptions:
         if not (isinstance(self.max_iterations, int) and self.max_iterations > 0):
             raise ValueError(
                 f"SolveOptions.max_iterations must be an int > 0, got {self.max_iterations!r}"
+            )
+        w = self.joint_acceleration_weight
+        if isinstance(w, bool) or not isinstance(w, (int, float)) or not (np.isfinite(w) and w >= 0):
+            raise ValueError(
+                f"SolveOptions.joint_acceleration_weight must be a finite number >= 0, got {w!r}"
             )
         m = self.max_restoration_iterations
         if isinstance(m, bool) or not isinstance(m, int) or m < 0:
@@ -372,6 +382,7 @@ def solve(
     opts.retry = options.retry
     opts.max_restoration_iterations = options.max_restoration_iterations
     opts.acceptable_is_success = bool(options.acceptable_is_success)
+    opts.joint_acceleration_weight = float(options.joint_acceleration_weight)
     opts.ipopt = {str(k): str(v) for k, v in options.ipopt.items()}
     core_sc = core_scenario(scenario)
     lim = limits_of(desc, options)

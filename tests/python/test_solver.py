@@ -168,6 +168,31 @@ def test_acceptable_level_counts_as_success_only_when_asked():
     assert counted.iterations == strict.iterations < 5
 
 
+def test_joint_acceleration_weight_adds_its_cost_and_nothing_else():
+    from morphdrone.model import Model
+    from morphdrone.solver import limits_of, model_environment
+
+    design = load_example(DESIGN)
+    w, psi = 0.01, 20.0
+    plain = solve(design, straight(), SolveOptions(controller_weight=psi))
+    tr = solve(design, straight(), SolveOptions(controller_weight=psi, joint_acceleration_weight=w))
+    assert plain.success and tr.success and tr.status_text == "Solve_Succeeded"
+    limits = limits_of(Model(design, model_environment(straight())).description, SolveOptions())
+    scaled = tr.joint_accelerations / limits.joint_acceleration[:, None]
+    # the same knots as the energy: knot 0 is the fixed start, it counts too but is zero here
+    added = w * float(np.sum(scaled**2))
+    assert added > 1e-5
+    # to the solution's accuracy (the energy is recomputed from the stored knots)
+    assert tr.objective == pytest.approx(psi * tr.mission_time + tr.energy + added, abs=1e-6)
+    assert plain.objective == pytest.approx(psi * plain.mission_time + plain.energy, abs=1e-6)
+    assert abs(tr.objective - psi * tr.mission_time - tr.energy - added) < 0.01 * added
+    assert SolveOptions(joint_acceleration_weight=w).to_dict()["joint_acceleration_weight"] == w
+    assert "joint_acceleration_weight" not in SolveOptions().to_dict()  # old stores keep keys
+    for bad in (-1.0, float("nan"), float("inf"), True, "0.1"):
+        with pytest.raises(ValueError, match="joint_acceleration_weight"):
+            SolveOptions(joint_acceleration_weight=bad).validate()
+
+
 def test_start_inside_sphere_is_refused_by_the_scenario():
     with pytest.raises(ValueError, match="obstacle"):
         straight(knots=10, obstacles=(Sphere(np.zeros(3), 2.0),))

@@ -91,6 +91,11 @@ struct SolveOptions {
   // and Ipopt's acceptable_* options). For searches that rank many designs; the status text
   // still says which level was reached.
   bool acceptable_is_success = false;
+  // Adds weight * (s_ddot / s_ddot_max)^2 per knot and joint to the cost (0: the paper's cost).
+  // The joint accelerations enter the dynamics linearly and cost nearly nothing, so without it
+  // they ride their bounds bang-bang and the solver walks the switching knots one per iteration
+  // (docs/optimiser.md, "Joint accelerations").
+  double joint_acceleration_weight = 0.0;
   // Any other Ipopt option, by name, as text; each is set by the type Ipopt registered for it.
   std::map<std::string, std::string> ipopt;
 };
