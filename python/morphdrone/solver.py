@@ -76,7 +76,8 @@ class SolveOptions:
                 f"SolveOptions.max_iterations must be an int > 0, got {self.max_iterations!r}"
             )
         w = self.joint_acceleration_weight
-        if isinstance(w, bool) or not isinstance(w, (int, float)) or not (np.isfinite(w) and w >= 0):
+        number = isinstance(w, (int, float)) and not isinstance(w, bool)
+        if not (number and np.isfinite(w) and w >= 0):
             raise ValueError(
                 f"SolveOptions.joint_acceleration_weight must be a finite number >= 0, got {w!r}"
             )
