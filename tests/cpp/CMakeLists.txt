@@ -10,6 +10,10 @@ if(MORPHDRONE_IPOPT_PLUGIN_INCLUDE_DIRS)
 endif()
 set_source_files_properties(test_problem.cpp PROPERTIES INCLUDE_DIRECTORIES
   "${PROJECT_SOURCE_DIR}/cpp/src")
+# tests that need a real model use the one exported for the C++ example (top-level CMakeLists)
+target_compile_definitions(morphdrone_tests PRIVATE
+  MORPHDRONE_TEST_MODEL="${PROJECT_BINARY_DIR}/twist.model")
+add_dependencies(morphdrone_tests example_model)
 target_link_libraries(morphdrone_tests PRIVATE morphdrone_core PkgConfig::IPOPT GTest::gtest GTest::gtest_main)
 include(GoogleTest)
 gtest_discover_tests(morphdrone_tests)

@@ -1,10 +1,14 @@
 // The transcription's bookkeeping, on a small mission (structure only: no solve).
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <map>
 #include <set>
+#include <vector>
 #include <string>
 
 #include "morphdrone/model.hpp"
+#include "morphdrone/model_file.hpp"
 #include "morphdrone/problem.hpp"
 #include "transcription.hpp"
 
@@ -56,6 +60,64 @@ TEST(Transcription, DescribesEveryConstraintRow) {
   EXPECT_EQ(t.describe_constraint(t.n_constraints()),
             "no constraint row " + std::to_string(t.n_constraints()));
   EXPECT_EQ(t.describe_constraint(-1), "no constraint row -1");
+}
+
+TEST(Transcription, JointAccelerationWeightAddsItsCostAndItsDerivatives) {
+  // weight * (s_ddot / limit)^2 per knot and joint, on top of the same NLP; on the twist
+  // example's model (exported for the C++ example), in level flight so that everything is finite
+  const ModelFile file = load_model_file(MORPHDRONE_TEST_MODEL);
+  const int nj = file.model.n_joints();
+  SolveOptions with;
+  with.joint_acceleration_weight = 0.5;
+  Transcription plain(file.model, two_segment_mission(), file.limits, SolveOptions{});
+  Transcription weighted(file.model, two_segment_mission(), file.limits, with);
+  ASSERT_EQ(plain.n_variables(), weighted.n_variables());
+  const int n = plain.n_variables(), N = plain.knots(), nx = plain.nx();
+  const layout::KnotVariables xv{nj};
+  std::vector<double> x(n, 0.0);
+  for (int k = 1; k <= N; ++k) x[plain.time_step_variable(k)] = 0.05;
+  std::vector<double> slope(n, 0.0);  // d(added cost)/dx
+  std::vector<bool> accel(n, false);
+  double expected = 0.0;
+  for (int k = 0; k <= N; ++k) {
+    x[plain.variable(k, xv.v())] = 10.0;
+    x[plain.variable(k, xv.q())] = 1.0;
+    for (int body = 0; body < 3; ++body) x[plain.variable(k, xv.air_velocity() + 3 * body)] = 10.0;
+    for (int j = 0; j < nj; ++j) {
+      const int i = plain.variable(k, xv.s_ddot() + j);
+      const double limit = file.limits.joint_acceleration[j];
+      x[i] = (0.1 * k - 0.5 + 0.2 * j) * limit;
+      expected += 0.5 * (x[i] / limit) * (x[i] / limit);
+      slope[i] = 2 * 0.5 * x[i] / (limit * limit);
+      accel[i] = true;
+    }
+  }
+  const double f0 = plain.objective(x.data()), f1 = weighted.objective(x.data());
+  ASSERT_TRUE(std::isfinite(f0));
+  EXPECT_NEAR(f1 - f0, expected, 1e-9 * (1 + std::abs(f0)));
+  std::vector<double> g0(n), g1(n);
+  plain.objective_gradient(x.data(), g0.data());
+  weighted.objective_gradient(x.data(), g1.data());
+  for (int i = 0; i < n; ++i) EXPECT_NEAR(g1[i] - g0[i], slope[i], 1e-9) << "variable " << i;
+  // the Hessian: the same pattern plus the diagonal entries, 2 * obj_factor * weight / limit^2
+  const std::vector<double> lambda(plain.n_constraints(), 0.1);
+  std::vector<double> h0(plain.hessian_nnz()), h1(weighted.hessian_nnz());
+  plain.hessian(x.data(), 2.0, lambda.data(), h0.data());
+  weighted.hessian(x.data(), 2.0, lambda.data(), h1.data());
+  std::map<std::pair<int, int>, double> difference;
+  for (size_t p = 0; p < h1.size(); ++p)
+    difference[{weighted.hessian_rows()[p], weighted.hessian_cols()[p]}] += h1[p];
+  for (size_t p = 0; p < h0.size(); ++p)
+    difference[{plain.hessian_rows()[p], plain.hessian_cols()[p]}] -= h0[p];
+  int diagonal = 0;
+  for (const auto& [entry, value] : difference) {
+    const auto [i, j] = entry;
+    const bool added = i == j && accel[i];
+    diagonal += added;
+    const double limit = added ? file.limits.joint_acceleration[(i % nx) - xv.s_ddot()] : 1.0;
+    EXPECT_NEAR(value, added ? 2 * 2.0 * 0.5 / (limit * limit) : 0.0, 1e-9) << i << ", " << j;
+  }
+  EXPECT_EQ(diagonal, (N + 1) * nj);
 }
 
 }  // namespace
