@@ -127,10 +127,62 @@ class Nlp : public Ipopt::TNLP {
     ScopedTimer timer{eval_seconds_};
     if (new_x) t_.invalidate();
     t_.hessian(x, obj_factor, lambda, values);
-    if (std::getenv("MORPHDRONE_BLOCKING_LOG")) log_blocking(x);
+    static const bool log = std::getenv("MORPHDRONE_BLOCKING_LOG") != nullptr;
+    if (log) log_blocking(x);
     return true;
   }
-  // developers' diagnostic: which bounds the last step came close to (fraction to the boundary)
+  bool get_scaling_parameters(Number& obj_scaling, bool& use_x_scaling, Index n,
+                              Number* x_scaling, bool& use_g_scaling, Index m,
+                              Number* g_scaling) override {
+    std::vector<double> xs, gs;
+    t_.scaling(xs, gs);
+    obj_scaling = 1.0;
+    use_x_scaling = use_g_scaling = true;
+    std::copy(xs.begin(), xs.begin() + n, x_scaling);
+    std::copy(gs.begin(), gs.begin() + m, g_scaling);
+    return true;
+  }
+  bool intermediate_callback(Ipopt::AlgorithmMode mode, Index, Number, Number, Number, Number,
+                             Number, Number, Number, Number, Index,
+                             const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    // Ipopt 3.11 checks max_cpu_time in its main loop only: a restoration phase could run on
+    // past it (seen: 3.5 min of CPU against a 60 s limit). Check it here, in every mode.
+    if (max_cpu_seconds_ > 0 && thread_cpu_seconds() - cpu_start_ > max_cpu_seconds_) {
+      cpu_exceeded_ = true;
+      return false;
+    }
+    restoration_run_ = mode == Ipopt::RestorationPhaseMode ? restoration_run_ + 1 : 0;
+    if (max_restoration_ > 0 && restoration_run_ > max_restoration_) {
+      restoration_stalled_ = true;
+      return false;  // Ipopt ends with User_Requested_Stop
+    }
+    return true;
+  }
+  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L,
+                         const Number* z_U, Index m, const Number*, const Number* lambda,
+                         Number obj, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {
+    solution_.assign(x, x + n);
+    z_lower_.assign(z_L, z_L + n);
+    z_upper_.assign(z_U, z_U + n);
+    lambda_.assign(lambda, lambda + m);
+    objective_ = obj;
+  }
+
+  // multipliers: set before a warm start, filled by finalize_solution
+  std::vector<double> z_lower_, z_upper_, lambda_;
+
+  std::vector<double> solution_;
+  int max_restoration_ = 0, restoration_run_ = 0;
+  bool restoration_stalled_ = false, cpu_exceeded_ = false;
+  double max_cpu_seconds_ = 0.0, cpu_start_ = thread_cpu_seconds();
+  double objective_ = 0.0;
+  double eval_seconds_ = 0.0;  // wall time in our callbacks (generated functions and assembly)
+
+ private:
+  // Developers' diagnostic (MORPHDRONE_BLOCKING_LOG=1): at each new iterate, the bounds that the
+  // last step came within 5 % of, closest first: the ones that cut it short through Ipopt's
+  // fraction-to-the-boundary rule. "var kK #I" is knot K's variable I (layout::KnotVariables).
   void log_blocking(const double* x) {
     const int n = t_.n_variables(), m = t_.n_constraints();
     std::vector<double> g(m);
@@ -170,56 +222,7 @@ class Nlp : public Ipopt::TNLP {
   }
   std::vector<double> prev_x_, prev_g_;
   int step_ = 0;
-  bool get_scaling_parameters(Number& obj_scaling, bool& use_x_scaling, Index n,
-                              Number* x_scaling, bool& use_g_scaling, Index m,
-                              Number* g_scaling) override {
-    std::vector<double> xs, gs;
-    t_.scaling(xs, gs);
-    obj_scaling = 1.0;
-    use_x_scaling = use_g_scaling = true;
-    std::copy(xs.begin(), xs.begin() + n, x_scaling);
-    std::copy(gs.begin(), gs.begin() + m, g_scaling);
-    return true;
-  }
-  bool intermediate_callback(Ipopt::AlgorithmMode mode, Index, Number, Number, Number, Number,
-                             Number, Number, Number, Number, Index,
-                             const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
-    // Ipopt 3.11 checks max_cpu_time in its main loop only: a restoration phase could run on
-    // past it (seen: 3.5 min of CPU against a 60 s limit). Check it here, in every mode.
-    if (max_cpu_seconds_ > 0 && thread_cpu_seconds() - cpu_start_ > max_cpu_seconds_) {
-      cpu_exceeded_ = true;
-      return false;
-    }
-    restoration_run_ = mode == Ipopt::RestorationPhaseMode ? restoration_run_ + 1 : 0;
-    if (max_restoration_ > 0 && restoration_run_ > max_restoration_) {
-      restoration_stalled_ = true;
-      return false;  // Ipopt ends with User_Requested_Stop
-    }
-    return true;
-  }
-  void finalize_solution(Ipopt::SolverReturn, Index n, const Number* x, const Number* z_L,
-                         const Number* z_U, Index m, const Number*, const Number* lambda,
-                         Number obj, const Ipopt::IpoptData*,
-                         Ipopt::IpoptCalculatedQuantities*) override {
-    solution_.assign(x, x + n);
-    z_lower_.assign(z_L, z_L + n);
-    z_upper_.assign(z_U, z_U + n);
-    lambda_.assign(lambda, lambda + m);
-    objective_ = obj;
-  }
 
-
-  // multipliers: set before a warm start, filled by finalize_solution
-  std::vector<double> z_lower_, z_upper_, lambda_;
-
-  std::vector<double> solution_;
-  int max_restoration_ = 0, restoration_run_ = 0;
-  bool restoration_stalled_ = false, cpu_exceeded_ = false;
-  double max_cpu_seconds_ = 0.0, cpu_start_ = thread_cpu_seconds();
-  double objective_ = 0.0;
-  double eval_seconds_ = 0.0;  // wall time in our callbacks (generated functions and assembly)
-
- private:
   Transcription& t_;
   std::vector<double> start_;
 };
