@@ -74,14 +74,17 @@ def main() -> None:
         raise SystemExit(f"{args.run}: no later-scenario solve of a design that flew the first")
     results = run_jobs(solve_three_ways, jobs, args.workers)
     print(f"{len(results)} missions of {args.run}")
-    print("start | solved | iterations | wall [s] | energy vs cold: lower / higher / median |diff|")
-    print("---|---|---|---|---")
+    print("start | solved | lost / gained against cold | iterations | wall [s] | "
+          "energy vs cold: lower / higher / median |diff|")  # fmt: skip
+    print("---|---|---|---|---|---")
     for name in STARTS:
         mine = [r[name] for r in results]
         both = [r[name]["energy"] / r["cold"]["energy"] - 1 for r in results
                 if r[name]["success"] and r["cold"]["success"]]  # fmt: skip
+        lost = sum(r["cold"]["success"] and not r[name]["success"] for r in results)
+        gained = sum(r[name]["success"] and not r["cold"]["success"] for r in results)
         print(
-            f"{name} | {sum(m['success'] for m in mine)}/{len(mine)} | "
+            f"{name} | {sum(m['success'] for m in mine)}/{len(mine)} | {lost} / {gained} | "
             f"{sum(m['iterations'] for m in mine)} | {sum(m['wall'] for m in mine):.0f} | "
             f"{sum(d < -1e-4 for d in both)} / {sum(d > 1e-4 for d in both)} / "
             f"{statistics.median(abs(d) for d in both) if both else 0:.1e}"
