@@ -59,6 +59,13 @@ def _add_aero_flags(parser) -> None:
                              "design's")  # fmt: skip
 
 
+def _add_joint_acceleration_weight(parser) -> None:
+    parser.add_argument("--joint-acceleration-weight", type=float, default=0.0, metavar="W",
+                        help="add W (s_ddot / s_ddot_max)^2 per knot and joint to the cost (0, the "
+                             "default: the paper's cost; the co-design presets use 0.01, which "
+                             "spares three-joint designs many iterations)")  # fmt: skip
+
+
 def _fly(args) -> int:
     from .scenarios import load_scenario
     from .solver import SolveOptions, solve
@@ -66,7 +73,8 @@ def _fly(args) -> int:
     design = _with_aero(_load_design(args.design), args)
     scenario = load_scenario(args.scenario)
     options = SolveOptions(max_iterations=args.max_iterations, max_cpu_time=args.max_cpu_time,
-                           print_level=args.print_level)  # fmt: skip
+                           print_level=args.print_level,
+                           joint_acceleration_weight=args.joint_acceleration_weight)  # fmt: skip
     print(f"solving {scenario.name} for {design.name} ...", file=sys.stderr)
     trajectory = solve(design, scenario, options)
     out = Path(args.out)
@@ -107,7 +115,8 @@ def _validate(args) -> int:
         scenarios = scenarios[: args.limit]
     solve = {"max_iterations": args.max_iterations, "max_cpu_time": args.max_cpu_time,
              "max_restoration_iterations": args.max_restoration_iterations,
-             "time_step_max": args.time_step_max}  # fmt: skip
+             "time_step_max": args.time_step_max,
+             "joint_acceleration_weight": args.joint_acceleration_weight}  # fmt: skip
     out = Path(args.out)
     where = args.scheduler or f"{args.workers} local processes"
     v.log(f"validate: {len(designs)} design(s) x {len(scenarios)} scenarios on {where} -> {out}")
@@ -200,6 +209,7 @@ def build_parser() -> argparse.ArgumentParser:
     fly.add_argument("--max-iterations", type=int, default=500)
     fly.add_argument("--max-cpu-time", type=float, default=60.0, help="seconds per attempt")
     fly.add_argument("--print-level", type=int, default=0, help="Ipopt's print level (0-12)")
+    _add_joint_acceleration_weight(fly)
     fly.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     _add_aero_flags(fly)
     fly.set_defaults(func=_fly)
@@ -223,6 +233,7 @@ def build_parser() -> argparse.ArgumentParser:
     val.add_argument("--time-step-max", type=float, default=0.1, metavar="SECONDS",
                      help="upper bound of the time steps (default 0.1 s, the paper's); with N = "
                           "2d + 30 knots it caps a mission's duration")  # fmt: skip
+    _add_joint_acceleration_weight(val)
     val.add_argument("--max-restoration-iterations", type=int, default=0, metavar="N",
                      help="end an attempt after N iterations in a row restoring feasibility "
                           "(0: no limit)")  # fmt: skip

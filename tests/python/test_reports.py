@@ -53,6 +53,15 @@ def test_fly_writes_every_plot(flown):
     assert (out / "design.yaml").is_file() and (out / "trajectory.npz").is_file()
 
 
+def test_fly_takes_the_joint_acceleration_weight(tmp_path, capsys):
+    args = ["fly", DESIGN, MISSION, "--out", str(tmp_path), "--no-plots"]
+    assert main([*args, "--joint-acceleration-weight", "0.01"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["success"]
+    assert main([*args, "--joint-acceleration-weight", "-1"]) == 2
+    assert "joint_acceleration_weight must be a finite number >= 0" in capsys.readouterr().err
+
+
 def test_fly_no_plots(tmp_path, capsys):
     assert main(["fly", DESIGN, MISSION, "--out", str(tmp_path), "--no-plots"]) == 0
     assert "plots" not in json.loads(capsys.readouterr().out)
