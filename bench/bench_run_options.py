@@ -41,7 +41,7 @@ def solve_pair(job: dict) -> list[dict]:
         out.append({"success": bool(t.success), "iterations": t.iterations,
                     "wall": time.perf_counter() - t0, "energy": t.energy,
                     "time": t.mission_time, "objective": t.objective,
-                    "status": t.status_text})  # fmt: skip
+                    "status": t.status_text, "joints": len(design.joints)})  # fmt: skip
     return out
 
 
@@ -63,8 +63,9 @@ def main() -> None:
     results = run_jobs(solve_pair, jobs, args.workers)
     print("options | solved (at the acceptable level) | iterations median / total | solve time [s] "
           "| outcomes changed | energy, mission time vs first: median / max relative difference "
-          "| objective vs first: median / p90 / max")  # fmt: skip
-    print("---|---|---|---|---|---|---")
+          "| objective vs first: median / p90 / max | energy vs first: signed median "
+          "| iterations by joints per wing")  # fmt: skip
+    print("---|---|---|---|---|---|---|---|---")
     for i, text in enumerate(args.option_sets):
         mine = [r[i] for r in results]
         base = [r[0] for r in results]
@@ -74,12 +75,18 @@ def main() -> None:
         do = sorted(abs(m["objective"] / b["objective"] - 1) for m, b in both) or [0.0]
         changed = sum(m["success"] != b["success"] for m, b in zip(mine, base, strict=True))
         acceptable = sum(m["success"] and m["status"] == "Solved_To_Acceptable_Level" for m in mine)
+        signed = [m["energy"] / b["energy"] - 1 for m, b in both] or [0.0]
+        by_joints = {}
+        for m in mine:
+            by_joints[m["joints"]] = by_joints.get(m["joints"], 0) + m["iterations"]
+        split = ", ".join(f"{k}: {v}" for k, v in sorted(by_joints.items()))
         print(f"{text} | {sum(m['success'] for m in mine)}/{len(mine)} ({acceptable}) | "
               f"{statistics.median(m['iterations'] for m in mine):.0f} / "
               f"{sum(m['iterations'] for m in mine)} | {sum(m['wall'] for m in mine):.0f} | "
               f"{changed} | {statistics.median(de):.1e} / {max(de):.1e}, "
               f"{statistics.median(dt):.1e} / {max(dt):.1e} | {statistics.median(do):.1e} / "
-              f"{do[int(0.9 * (len(do) - 1))]:.1e} / {do[-1]:.1e}")  # fmt: skip
+              f"{do[int(0.9 * (len(do) - 1))]:.1e} / {do[-1]:.1e} | "
+              f"{statistics.median(signed):+.1e} | {split}")  # fmt: skip
 
 
 if __name__ == "__main__":

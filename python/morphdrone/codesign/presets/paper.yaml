@@ -29,8 +29,8 @@ scenarios:
 # at the 90th percentile and 0.4 % at worst (docs/codesign.md).
 # A small cost on the joint accelerations, 0.01 (s_ddot / s_ddot_max)^2 per knot and joint:
 # without it they ride their bounds bang-bang, and Ipopt moves the switching knots about one per
-# iteration. On 200 missions of a paper-preset run: 10-14 % fewer iterations, the same missions
-# solved but one, energy 0.15-0.22 % off in the median (docs/optimiser.md, "Joint accelerations").
+# iteration. On 320 missions of a paper-preset run: 7-14 % fewer iterations, 283 solved against
+# 281, energy 0.14-0.22 % off in the median (docs/optimiser.md, "Joint accelerations").
 solver:
   joint_acceleration_weight: 0.01
   max_iterations: 200
