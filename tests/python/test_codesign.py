@@ -152,6 +152,8 @@ def test_presets():
     # an acceptable-level solve counts, as feasible as a converged one (Ipopt's constr_viol_tol)
     assert paper.solver["acceptable_is_success"] and paper.solve_options().acceptable_is_success
     assert float(paper.solver["ipopt"]["acceptable_constr_viol_tol"]) == 1e-4
+    # a small cost keeps the joint accelerations off their bounds (docs/optimiser.md)
+    assert paper.solve_options().joint_acceleration_weight == 0.01
     assert paper.design_space.size > 10**13
     assert paper.design_space.wing["aspect_ratio"] == (2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0)
     quick = load_preset("quick")
