@@ -6,9 +6,15 @@ depends mostly on how many of its designs have three).
 A generation's wall time runs from the previous checkpoint (`checkpoints/gen_NNNN.pkl`, written
 when a generation ends) to its own; the first one's from the first stored result. Results are
 assigned to generations by their `created_at` time. The projection is generation 0 plus the
-remaining generations at the median of the last five.
+remaining generations at the median of the last five; a second one adds the remaining
+generations at that median to the time the run has taken so far.
+
+A run that was stopped for a while (`kill -STOP`, to measure something else on the machine) is
+told so with `--paused START/END` (ISO times, as many as needed): the pause is taken out of the
+wall time of the generations and of the solves it overlapped.
 
     python bench/run_generations.py /work/runs/paper_s7 --generations 100
+    python bench/run_generations.py /work/runs/paper_s9 --paused 2026-12-14T10:37:48/10:41:09
 """
 
 from __future__ import annotations
@@ -21,11 +27,34 @@ import yaml
 from run_folder import add_run_argument, open_run
 
 
+def parse_pause(text: str) -> tuple[float, float]:
+    try:
+        start, end = text.split("/")
+        a = datetime.datetime.fromisoformat(start)
+        if "T" in end or "-" in end:
+            b = datetime.datetime.fromisoformat(end)
+        else:  # the time only: the start's day
+            b = datetime.datetime.combine(a.date(), datetime.time.fromisoformat(end))
+    except ValueError as exc:
+        raise SystemExit(f"--paused {text!r}: expected START/END in ISO form ({exc})") from None
+    if b <= a:
+        raise SystemExit(f"--paused {text!r}: the end is not after the start")
+    return a.timestamp(), b.timestamp()
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     add_run_argument(ap)
     ap.add_argument("--generations", type=int, help="project to this many (default: the run's)")
+    ap.add_argument("--paused", nargs="*", default=[], metavar="START/END",
+                    help="intervals the run was stopped (ISO times; END may be a time only)")  # fmt: skip
     args = ap.parse_args()
+    pauses = [parse_pause(text) for text in args.paused]
+
+    def unpaused(a: float, b: float) -> float:
+        """Length of [a, b] outside the pauses."""
+        return (b - a) - sum(max(0.0, min(b, e) - max(a, s)) for s, e in pauses)
+
     run_file, db = open_run(args.run)
     ends = [p.stat().st_mtime for p in sorted((args.run / "checkpoints").glob("gen_*.pkl"))]
     if not ends:
@@ -36,6 +65,8 @@ def main() -> None:
 
     results = [(stamp(c), ok, st, t or 0.0, it or 0) for c, ok, st, t, it in db.execute(
         "select created_at, success, status, solve_time, iterations from results")]  # fmt: skip
+    if pauses:  # a solve that a pause froze took that much longer on the clock
+        results = [(c, ok, st, unpaused(c - t, c), it) for c, ok, st, t, it in results]
     first_seen = [stamp(c) for (c,) in db.execute(
         "select min(created_at) from results group by design_id")]  # fmt: skip
     start = min(r[0] for r in results) if results else ends[0]
@@ -44,7 +75,7 @@ def main() -> None:
     walls, begin = [], start - 1e-6
     for g, end in enumerate(ends):
         mine = [r for r in results if begin < r[0] <= end and not r[2].startswith("not flown")]
-        wall = end - (start if g == 0 else begin)
+        wall = unpaused(start if g == 0 else begin, end)
         walls.append(wall)
         new = sum(begin < t <= end for t in first_seen)
         print(f"{g} | {wall:.0f} | {len(mine)} | {sum(not r[1] for r in mine)} | "
@@ -56,7 +87,8 @@ def main() -> None:
         projected = walls[0] + (total - 1) * later
         print(f"\n{len(walls)} of {total} generations in {sum(walls):.0f} s; projected "
               f"{projected / 3600:.1f} h (generation 0 + {total - 1} x the median of the last "
-              f"five, {later:.0f} s)")  # fmt: skip
+              f"five, {later:.0f} s); {(sum(walls) + (total - len(walls)) * later) / 3600:.1f} h "
+              f"counting the time taken so far")  # fmt: skip
     print_by_joints(db)
     if isinstance(run_file.get("solver"), dict):
         print(
