@@ -47,7 +47,7 @@ def main() -> None:
     add_run_argument(ap)
     ap.add_argument("--generations", type=int, help="project to this many (default: the run's)")
     ap.add_argument("--paused", nargs="*", default=[], metavar="START/END",
-                    help="when the run was stopped (ISO times; END may be a time only)")  # fmt: skip
+                    help="when the run was stopped (ISO; END may be a time only)")  # fmt: skip
     args = ap.parse_args()
     pauses = [parse_pause(text) for text in args.paused]
 
