@@ -89,21 +89,26 @@ def main() -> None:
               f"{projected / 3600:.1f} h (generation 0 + {total - 1} x the median of the last "
               f"five, {later:.0f} s); {(sum(walls) + (total - len(walls)) * later) / 3600:.1f} h "
               f"counting the time taken so far")  # fmt: skip
-    print_by_joints(db)
+    print_by_joints(db, unpaused if pauses else None)
     if isinstance(run_file.get("solver"), dict):
         print(
             "solver options:", yaml.safe_dump(run_file["solver"], default_flow_style=True).strip()
         )
 
 
-def print_by_joints(db) -> None:
-    """Solves, successes, iterations per success and cost per iteration by joints per wing."""
+def print_by_joints(db, unpaused=None) -> None:
+    """Solves, successes, iterations per success and cost per iteration by joints per wing;
+    `unpaused(start, end)` takes the run's stops out of a solve's time."""
     joints = {did: len(yaml.safe_load(text).get("joints") or [])
               for did, text in db.execute("select design_id, yaml from designs")}  # fmt: skip
     rows: dict[int, list[float]] = {}
-    for did, ok, t, it in db.execute(
-        "select design_id, success, solve_time, iterations from results where iterations > 0"
+    for did, ok, t, it, created in db.execute(
+        "select design_id, success, solve_time, iterations, created_at from results "
+        "where iterations > 0"
     ):
+        if unpaused is not None:
+            end = datetime.datetime.fromisoformat(created).timestamp()
+            t = unpaused(end - t, end)
         r = rows.setdefault(joints.get(did, -1), [0, 0, 0, 0.0, 0])
         r[0] += 1
         if ok:
