@@ -1,10 +1,13 @@
-"""Two designs mission by mission: how much less energy and time one needs than the other on the
+"""Designs mission by mission: how much less energy and time one needs than another on the
 validation missions both solved (the paper's comparison of co-designed drones with bix3).
 
-    python -m morphdrone.reports.paired RUN_A RUN_B     # run folders (or stores) of `validate`
+    python -m morphdrone.reports.paired RUN_A RUN_B        # one design per run: A against B
+    python -m morphdrone.reports.paired RUN --baseline bix3  # every design of RUN against bix3
+    python -m morphdrone.reports.paired RUN_A RUN_B ... --baseline bix3
 
-Each run must hold one design; missions are matched by scenario name. Prints, for A against B,
-the median and quartiles of E_A / E_B - 1 and t_A / t_B - 1 and how often A needs less.
+Runs are folders (or stores) of `validate`; designs are named as `validate` named them, and
+missions are matched by scenario name. Prints, for each design against the baseline, the median
+and quartiles of E / E_baseline - 1 and t / t_baseline - 1 and how often it needs less.
 """
 
 from __future__ import annotations
@@ -44,30 +47,75 @@ class PairedComparison:
         )
 
 
-def _solved(store: ResultStore) -> tuple[str, dict[str, tuple[float, float]]]:
-    """The run's design name and (energy, mission time) of each mission it solved."""
+Solved = dict[str, tuple[float, float]]  # scenario name -> (energy, mission time)
+
+
+def solved_by_design(store: ResultStore) -> dict[str, Solved]:
+    """Per design of the store (by the name `validate` gave it, else its id): the energy and
+    mission time of each mission it solved."""
+    out: dict[str, Solved] = {}
+    names: dict[str, str] = {}
     rows = store.results()
-    designs = {r["design_id"] for r in rows}
-    if len(designs) != 1:
-        raise ValueError(f"{store.path}: holds {len(designs)} designs; a paired comparison "
-                         "needs one design per run")  # fmt: skip
-    (design_id,) = designs
-    names = [r.get("extra", {}).get("design_name") for r in rows]
-    name = next((n for n in names if n), design_id)
-    solved = {r["scenario_name"]: (r["energy"], r["mission_time"]) for r in rows if r["success"]}
-    return name, solved
+    for r in rows:
+        name = r.get("extra", {}).get("design_name")
+        if name:
+            names[r["design_id"]] = name
+    option_sets: dict[str, set[str]] = {}
+    for r in rows:
+        name = names.get(r["design_id"], r["design_id"])
+        option_sets.setdefault(name, set()).add(r["options_hash"])
+        solved = out.setdefault(name, {})
+        if r["success"]:
+            solved[r["scenario_name"]] = (r["energy"], r["mission_time"])
+    for name, hashes in option_sets.items():
+        if len(hashes) > 1:  # the same mission twice: which one to compare would be a guess
+            raise ValueError(f"{store.path}: design {name!r} was flown with {len(hashes)} solver "
+                             "option sets; compare runs made with one")  # fmt: skip
+    return out
 
 
-def compare(store_a: ResultStore, store_b: ResultStore) -> PairedComparison:
-    name_a, a = _solved(store_a)
-    name_b, b = _solved(store_b)
+def _pick(store: ResultStore, design: str | None) -> tuple[str, Solved]:
+    designs = solved_by_design(store)
+    if design is None:
+        if len(designs) != 1:
+            raise ValueError(f"{store.path}: holds {len(designs)} designs ({', '.join(designs)}); "
+                             "name the one to compare")  # fmt: skip
+        (design,) = designs
+    if design not in designs:
+        raise ValueError(f"{store.path}: no design {design!r}; it holds {', '.join(designs)}")
+    return design, designs[design]
+
+
+def compare_solved(name_a: str, a: Solved, name_b: str, b: Solved) -> PairedComparison:
+    """A against B on the missions both solved."""
     common = sorted(set(a) & set(b))
     if not common:
-        raise ValueError("no mission was solved by both designs")
+        raise ValueError(f"no mission was solved by both {name_a} and {name_b}")
     e = np.array([a[k][0] / b[k][0] - 1.0 for k in common])
     t = np.array([a[k][1] / b[k][1] - 1.0 for k in common])
     return PairedComparison(name_a, name_b, len(common), len(set(a) - set(b)),
                             len(set(b) - set(a)), e, t)  # fmt: skip
+
+
+def compare(store_a: ResultStore, store_b: ResultStore, design_a: str | None = None,
+            design_b: str | None = None) -> PairedComparison:  # fmt: skip
+    """Design A of store A against design B of store B (each may be left out when its store
+    holds one design)."""
+    return compare_solved(*_pick(store_a, design_a), *_pick(store_b, design_b))
+
+
+def against_baseline(stores: list[ResultStore], baseline: str) -> list[PairedComparison]:
+    """Every design of the stores against `baseline`, in the order they appear."""
+    pooled: dict[str, Solved] = {}
+    for store in stores:
+        for name, solved in solved_by_design(store).items():
+            if name in pooled:
+                raise ValueError(f"design {name!r} is in more than one of the runs")
+            pooled[name] = solved
+    if baseline not in pooled:
+        raise ValueError(f"no design {baseline!r} in the runs; they hold {', '.join(pooled)}")
+    return [compare_solved(name, solved, baseline, pooled[baseline])
+            for name, solved in pooled.items() if name != baseline]  # fmt: skip
 
 
 def _store(path: str) -> ResultStore:
@@ -83,14 +131,24 @@ def _store(path: str) -> ResultStore:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("run_a", help="validate run folder (or its results.sqlite) of design A")
-    ap.add_argument("run_b", help="the same for design B, the baseline")
+    ap.add_argument("runs", nargs="+", metavar="RUN",
+                    help="validate run folders (or their results.sqlite)")  # fmt: skip
+    ap.add_argument("--baseline", metavar="DESIGN",
+                    help="compare every other design of the runs against this one (without it: "
+                    "two runs of one design each, the first against the second)")  # fmt: skip
     args = ap.parse_args(argv)
     try:
-        print(compare(_store(args.run_a), _store(args.run_b)).text())
+        stores = [_store(r) for r in args.runs]
+        if args.baseline is not None:
+            results = against_baseline(stores, args.baseline)
+        elif len(stores) == 2:
+            results = [compare(*stores)]
+        else:
+            raise ValueError("give two runs of one design each, or --baseline DESIGN")
     except ValueError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
+    print("\n".join(c.text() for c in results))
     return 0
 
 
