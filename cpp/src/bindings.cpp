@@ -258,6 +258,10 @@ PYBIND11_MODULE(_core, m) {
   m.def("ldl_solver_available", &ldl_solver_available,
         "Whether this build has the LDL^T linear solver (SolveOptions.linear_solver = 'ldl').");
   m.def("validate", &validate, py::arg("model"), py::arg("scenario"), py::arg("limits"));
+  m.def("initial_state_infeasibility", &initial_state_infeasibility, py::arg("model"),
+        py::arg("scenario"), py::arg("limits"),
+        "Why the scenario's initial state cannot be held (a servo short of torque at knot 0), "
+        "or '' when it can.");
   m.def(
       "solve",
       [](const Model& model, const Scenario& scenario, const Limits& limits,

@@ -9,6 +9,7 @@
 #include <ctime>
 #include <cstdlib>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -725,6 +726,101 @@ std::string set_ipopt_option(Ipopt::IpoptApplication& app, const std::string& na
   return {};
 }
 
+// Why the initial state cannot be held at knot 0, or "" when it can. The initial conditions fix
+// the state and the joint accelerations (zero) at knot 0, and knot 0's dynamics must still hold:
+// they are affine in what is left free there (base accelerations, joint torques, thrust). So the
+// base rows give the base accelerations and the joint rows the torques, each affine in the
+// thrust, and the torques must fit their limits for some thrust in [0, u_max]. When no thrust
+// does, no solver can meet the dynamics at knot 0: a servo cannot hold its wing (or surface)
+// against the air at the start.
+std::string initial_state_infeasibility(Transcription& t, const Model& model, const Scenario& sc,
+                                        const Limits& limits) {
+  const int nj = model.n_joints(), nd = 6 + nj;
+  const layout::KnotVariables xv{nj};
+  const layout::KnotOutputs yo{nj};
+  std::vector<double> x(t.n_variables(), 0.0);
+  double* x0 = x.data() + t.variable(0, 0);
+  for (int i = 0; i < 3; ++i) {
+    x0[xv.p() + i] = sc.initial.position[i];
+    x0[xv.v() + i] = sc.initial.velocity[i];
+    x0[xv.omega() + i] = sc.initial.angular_velocity[i];
+  }
+  for (int i = 0; i < 4; ++i) x0[xv.q() + i] = sc.initial.quaternion[i];
+  for (int j = 0; j < nj; ++j)
+    x0[xv.s() + j] = sc.initial.joint_positions.size() ? sc.initial.joint_positions[j] : 0.0;
+  make_lifted_consistent(t, x, nj, 0, 0);
+  auto dynamics = [&]() -> Eigen::VectorXd {
+    t.invalidate();
+    return t.outputs(x.data(), 0).segment(yo.dynamics(), nd);
+  };
+  // the free quantities: base accelerations (6), joint torques (nj), then the thrust
+  std::vector<int> free;
+  for (int i = 0; i < 3; ++i) free.push_back(xv.v_dot() + i);
+  for (int i = 0; i < 3; ++i) free.push_back(xv.omega_dot() + i);
+  for (int j = 0; j < nj; ++j) free.push_back(xv.tau() + j);
+  free.push_back(xv.u());
+  const Eigen::VectorXd r0 = dynamics();
+  Eigen::MatrixXd A(nd, nd + 1);
+  bool affine = r0.allFinite();
+  for (int c = 0; c <= nd && affine; ++c) {  // unit steps give the columns exactly (affine)
+    x0[free[c]] = 1.0;
+    A.col(c) = dynamics() - r0;
+    x0[free[c]] = 2.0;
+    affine = (dynamics() - r0 - 2.0 * A.col(c)).norm() <= 1e-8 * (1.0 + A.col(c).norm());
+    x0[free[c]] = 0.0;
+  }
+  t.invalidate();
+  if (!affine) return "";  // not the structure this check relies on: make no claim
+  const Eigen::FullPivLU<Eigen::MatrixXd> lu(A.leftCols(nd));
+  if (!lu.isInvertible()) return "";
+  // z(u) = c + d u solves A [z; u] = -r0
+  const Eigen::VectorXd c = lu.solve(-r0), d = lu.solve(-A.col(nd));
+  double lo = 0.0, hi = limits.thrust;
+  for (int j = 0; j < nj; ++j) {
+    const double cj = c[6 + j], dj = d[6 + j], lim = limits.joint_torque[j];
+    if (std::abs(dj) < 1e-12) {
+      if (std::abs(cj) > lim) hi = -1.0;  // no thrust helps
+      continue;
+    }
+    const double a = (-lim - cj) / dj, b = (lim - cj) / dj;
+    lo = std::max(lo, std::min(a, b));
+    hi = std::min(hi, std::max(a, b));
+  }
+  if (lo <= hi) return "";
+  // say which joint falls short, at the thrust where the worst shortfall is smallest
+  int worst = 0;
+  double best_excess = std::numeric_limits<double>::infinity(), best_need = 0.0;
+  for (int i = 0; i <= 200; ++i) {
+    const double u = limits.thrust * i / 200.0;
+    int jw = 0;
+    double excess = -std::numeric_limits<double>::infinity();
+    for (int j = 0; j < nj; ++j) {
+      const double e = std::abs(c[6 + j] + d[6 + j] * u) / limits.joint_torque[j];
+      if (e > excess) excess = e, jw = j;
+    }
+    if (excess < best_excess) {
+      best_excess = excess;
+      worst = jw;
+      best_need = std::abs(c[6 + jw] + d[6 + jw] * u);
+    }
+  }
+  std::string joint;
+  if (model.kind == ModelKind::fixed_wing) {
+    joint = "control-surface joint " + std::to_string(worst + 1) + " of " + std::to_string(nj);
+  } else {
+    const int per_wing = model.joints_per_wing;
+    joint = std::string(worst < per_wing ? "right" : "left") + " wing's joint " +
+            std::to_string(worst % per_wing + 1) + " of " + std::to_string(per_wing);
+  }
+  char text[400];
+  std::snprintf(text, sizeof text,
+                "the initial state cannot be held: with the joint accelerations zero at the start "
+                "(the initial conditions), the %s needs %.3g N m against the air at best, beyond "
+                "its servo's %.3g N m; no trajectory can start from it",
+                joint.c_str(), best_need, limits.joint_torque[worst]);
+  return text;
+}
+
 }  // namespace
 
 void check_ipopt_options(const std::map<std::string, std::string>& options) {
@@ -817,6 +913,13 @@ void validate(const Model& model, const Scenario& sc, const Limits& limits) {
     throw std::invalid_argument("limits: need 0 < time_step_min < time_step_max");
 }
 
+std::string initial_state_infeasibility(const Model& model, const Scenario& scenario,
+                                        const Limits& limits) {
+  validate(model, scenario, limits);
+  Transcription t(model, scenario, limits, SolveOptions{});
+  return initial_state_infeasibility(t, model, scenario, limits);
+}
+
 Trajectory solve(const Model& model, const Scenario& scenario, const Limits& limits,
                  const SolveOptions& options, const Trajectory* warm_start) {
   validate(model, scenario, limits);
@@ -834,6 +937,18 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
       options.linear_solver == "auto" ? "mumps" : options.linear_solver;
   const auto t0 = std::chrono::steady_clock::now();
   Transcription t(model, scenario, limits, options);
+  // A start that no solver can hold: say why rather than let Ipopt search (2-10 s, then
+  // "infeasible" without a reason).
+  if (std::string why = initial_state_infeasibility(t, model, scenario, limits); !why.empty()) {
+    Trajectory result;
+    result.status = static_cast<int>(Ipopt::Infeasible_Problem_Detected);
+    result.status_text = "Initial_State_Infeasible";
+    result.diagnosis = why;
+    fill_result(t, model, scenario, initial_guess(t, model, scenario, limits), result);
+    result.solve_time =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return result;
+  }
   std::vector<double> start;
   bool start_from_guess = true;
   if (warm_start && warm_start->variables.rows() == t.nx() &&

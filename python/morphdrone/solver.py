@@ -351,6 +351,27 @@ def model_environment(scenario) -> ModelEnvironment:
     return ModelEnvironment(e.gravity, tuple(e.wind), e.air_density, e.air_viscosity)
 
 
+def initial_state_infeasibility(
+    design, scenario, options: SolveOptions | None = None, model: Model | None = None
+) -> str:
+    """Why `design` cannot hold the initial state of `scenario`, or "" when it can: with the joint
+    accelerations zero at the start (the initial conditions), the dynamics at knot 0 need joint
+    torques within the servos' limits for some thrust. When they cannot, no solver can fly the
+    mission; `solve` then returns at once with the status text "Initial_State_Infeasible" and
+    this as the trajectory's `diagnosis`. Bad input raises ValueError as in `solve`."""
+    from . import _core
+    from .scenarios import load_scenario
+
+    options = options or SolveOptions()
+    options.validate()
+    if isinstance(scenario, str):
+        scenario = load_scenario(scenario)
+    if model is None:
+        model = Model(design, model_environment(scenario))
+    lim = limits_of(model.description, options)
+    return _core.initial_state_infeasibility(model.core, core_scenario(scenario), lim)
+
+
 def solve(
     design,
     scenario,

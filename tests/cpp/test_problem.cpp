@@ -1,9 +1,11 @@
-// The transcription's bookkeeping, on a small mission (structure only: no solve).
+// The transcription's bookkeeping, on a small mission (structure only: no solve), and the
+// check that a start can be held (which ends a solve before Ipopt runs).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
 #include <set>
+#include <stdexcept>
 #include <vector>
 #include <string>
 
@@ -118,6 +120,29 @@ TEST(Transcription, JointAccelerationWeightAddsItsCostAndItsDerivatives) {
     EXPECT_NEAR(value, added ? 2 * 2.0 * 0.5 / (limit * limit) : 0.0, 1e-9) << i << ", " << j;
   }
   EXPECT_EQ(diagonal, (N + 1) * nj);
+}
+
+TEST(InitialState, AServoShortOfTorqueEndsTheSolveAtOnceAndSaysWhy) {
+  // the twist example in level flight at 10 m/s: its servos hold the wings; with servos of
+  // 0.1 mN m they cannot, and no solver could start the mission (the knot-0 dynamics)
+  const ModelFile file = load_model_file(MORPHDRONE_TEST_MODEL);
+  const Scenario sc = two_segment_mission();
+  EXPECT_EQ(initial_state_infeasibility(file.model, sc, file.limits), "");
+  Limits weak = file.limits;
+  weak.joint_torque.setConstant(1e-4);
+  const std::string why = initial_state_infeasibility(file.model, sc, weak);
+  EXPECT_NE(why.find("wing's joint 1 of 1 needs"), std::string::npos) << why;
+  EXPECT_NE(why.find("beyond its servo's 0.0001 N m"), std::string::npos) << why;
+  const Trajectory r = solve(file.model, sc, weak);
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.status_text, "Initial_State_Infeasible");
+  EXPECT_EQ(r.iterations, 0);
+  EXPECT_EQ(r.diagnosis, why);
+  EXPECT_EQ(r.position.cols(), sc.knots + 1);  // the start is still returned, as for failures
+  // bad input is refused as by solve()
+  Scenario none = sc;
+  none.knots = 0;
+  EXPECT_THROW(initial_state_infeasibility(file.model, none, file.limits), std::invalid_argument);
 }
 
 }  // namespace

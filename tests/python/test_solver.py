@@ -7,7 +7,13 @@ import numpy as np
 import pytest
 from morphdrone.design import load_example
 from morphdrone.scenarios import Checkpoint, InitialState, Scenario, Sphere, Target
-from morphdrone.solver import SolveOptions, Trajectory, core_scenario, solve
+from morphdrone.solver import (
+    SolveOptions,
+    Trajectory,
+    core_scenario,
+    initial_state_infeasibility,
+    solve,
+)
 
 DESIGN = "twist"
 MISSION = "validation:d=30,gamma=10,r=0,v=10,pitch=0"
@@ -221,6 +227,23 @@ def test_restoration_limit_ends_an_impossible_mission_early():
     assert tr.summary()["diagnosis"] == tr.diagnosis
     with pytest.raises(ValueError, match="max_restoration_iterations"):
         solve(design, far, SolveOptions(max_restoration_iterations=-1))
+
+
+def test_a_start_whose_servos_cannot_hold_the_wings_ends_at_once_and_says_why():
+    # sweep_twist at 18 m/s with the nose 10 deg up: its sweep servo cannot hold the wing with
+    # the joint accelerations zero at the start, so knot 0's dynamics cannot hold
+    design = load_example("sweep_twist")
+    fast = "validation:d=30,gamma=0,r=0,v=18,pitch=-10"
+    why = initial_state_infeasibility(design, fast)
+    assert "right wing's joint 1 of 2 needs" in why, why
+    assert initial_state_infeasibility(design, "validation:d=30,gamma=0,r=0,v=10,pitch=0") == ""
+    tr = solve(design, fast, SolveOptions(time_step_max=0.15))
+    assert not tr.success and tr.iterations == 0
+    assert tr.status_text == "Initial_State_Infeasible"
+    assert tr.diagnosis == why and tr.summary()["diagnosis"] == why
+    assert tr.position.shape == (3, 91)
+    with pytest.raises(ValueError, match="tolerance"):
+        initial_state_infeasibility(design, fast, SolveOptions(tolerance=-1.0))
 
 
 def test_initial_path_goes_over_a_sphere_on_the_straight_line():

@@ -147,6 +147,14 @@ void check_ipopt_options(const std::map<std::string, std::string>& options);
 // Ipopt's plug-in headers at build time, cmake/IpoptPluginHeaders.cmake).
 bool ldl_solver_available();
 
+// Why the scenario's initial state cannot be held, or "" when it can: with the joint
+// accelerations zero at the start (the initial conditions), knot 0's dynamics need joint torques
+// within the servos' limits for some thrust in [0, limits.thrust]. When they cannot, the problem
+// is infeasible whatever the solver does; solve() then returns at once with the status text
+// "Initial_State_Infeasible" and this as the diagnosis. Throws like validate().
+std::string initial_state_infeasibility(const Model& model, const Scenario& scenario,
+                                        const Limits& limits);
+
 // One trajectory optimisation. Never throws for a solver failure: the result says so.
 Trajectory solve(const Model& model, const Scenario& scenario, const Limits& limits,
                  const SolveOptions& options = {}, const Trajectory* warm_start = nullptr);
