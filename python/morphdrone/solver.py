@@ -360,6 +360,14 @@ def initial_state_infeasibility(
     mission; `solve` then returns at once with the status text "Initial_State_Infeasible" and
     this as the trajectory's `diagnosis`. Bad input raises ValueError as in `solve`."""
     from . import _core
+
+    options, scenario, model = _prepare(design, scenario, options, model)
+    lim = limits_of(model.description, options)
+    return _core.initial_state_infeasibility(model.core, core_scenario(scenario), lim)
+
+
+def _prepare(design, scenario, options: SolveOptions | None, model: Model | None):
+    """The checked options, the Scenario (built-in names loaded) and the design's Model."""
     from .scenarios import load_scenario
 
     options = options or SolveOptions()
@@ -368,8 +376,7 @@ def initial_state_infeasibility(
         scenario = load_scenario(scenario)
     if model is None:
         model = Model(design, model_environment(scenario))
-    lim = limits_of(model.description, options)
-    return _core.initial_state_infeasibility(model.core, core_scenario(scenario), lim)
+    return options, scenario, model
 
 
 def solve(
@@ -383,14 +390,8 @@ def solve(
     name). A solver failure is a result with success False, never an exception; bad input raises
     ValueError naming the field."""
     from . import _core
-    from .scenarios import load_scenario
 
-    options = options or SolveOptions()
-    options.validate()
-    if isinstance(scenario, str):
-        scenario = load_scenario(scenario)
-    if model is None:
-        model = Model(design, model_environment(scenario))
+    options, scenario, model = _prepare(design, scenario, options, model)
     desc = model.description
     opts = _core.SolveOptions()
     psi = options.controller_weight or desc.controller_weight
