@@ -397,6 +397,14 @@ void Transcription::evaluate_jacobians(const double* x) {
   jac_valid_ = true;
 }
 
+Eigen::VectorXd Transcription::knot_outputs(const double* x, int knot) {
+  double dt;
+  gather(x, knot, xk_.data(), xprev_.data(), &dt);
+  Eigen::VectorXd y(ny_);
+  f_({xk_.data(), xprev_.data(), &dt, model_.parameters.data()}, {y.data()});
+  return y;
+}
+
 const Eigen::VectorXd& Transcription::outputs(const double* x, int knot) {
   evaluate_outputs(x);
   return y_.at(knot);

@@ -748,10 +748,12 @@ std::string initial_state_infeasibility(Transcription& t, const Model& model, co
   for (int i = 0; i < 4; ++i) x0[xv.q() + i] = sc.initial.quaternion[i];
   for (int j = 0; j < nj; ++j)
     x0[xv.s() + j] = sc.initial.joint_positions.size() ? sc.initial.joint_positions[j] : 0.0;
-  make_lifted_consistent(t, x, nj, 0, 0);
-  auto dynamics = [&]() -> Eigen::VectorXd {
-    t.invalidate();
-    return t.outputs(x.data(), 0).segment(yo.dynamics(), nd);
+  {  // the lifted air velocities of knot 0 consistent with its state
+    const Eigen::VectorXd y = t.knot_outputs(x.data(), 0);
+    for (int i = 0; i < 9; ++i) x0[xv.air_velocity() + i] -= y[yo.air_velocity() + i];
+  }
+  auto dynamics = [&]() -> Eigen::VectorXd {  // knot 0 alone: the check stays cheap
+    return t.knot_outputs(x.data(), 0).segment(yo.dynamics(), nd);
   };
   // the free quantities: base accelerations (6), joint torques (nj), then the thrust
   std::vector<int> free;
@@ -769,7 +771,6 @@ std::string initial_state_infeasibility(Transcription& t, const Model& model, co
     affine = (dynamics() - r0 - 2.0 * A.col(c)).norm() <= 1e-8 * (1.0 + A.col(c).norm());
     x0[free[c]] = 0.0;
   }
-  t.invalidate();
   if (!affine) return "";  // not the structure this check relies on: make no claim
   const Eigen::FullPivLU<Eigen::MatrixXd> lu(A.leftCols(nd));
   if (!lu.isInvertible()) return "";

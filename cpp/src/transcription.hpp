@@ -60,6 +60,8 @@ class Transcription {
   const Eigen::VectorXd& outputs(const double* x, int knot);
   std::string describe_constraint(int i) const;
   void invalidate() { y_valid_ = jac_valid_ = false; }
+  // The outputs of one knot at x, evaluated alone and not cached (checks of a single knot).
+  Eigen::VectorXd knot_outputs(const double* x, int knot);
 
  private:
   struct DirectRow {
