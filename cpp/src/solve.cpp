@@ -280,9 +280,8 @@ void make_lifted_consistent(Transcription& t, std::vector<double>& x, int nj, in
                             int last) {
   layout::KnotVariables xv{nj};
   layout::KnotOutputs yo{nj};
-  t.invalidate();
-  for (int k = first; k <= last; ++k) {
-    const Eigen::VectorXd& y = t.outputs(x.data(), k);
+  for (int k = first; k <= last; ++k) {  // knot by knot: only these knots are evaluated
+    const Eigen::VectorXd y = t.knot_outputs(x.data(), k);
     double* xk = x.data() + t.variable(k, 0);
     for (int i = 0; i < 9; ++i) xk[xv.air_velocity() + i] -= y[yo.air_velocity() + i];
   }
@@ -425,7 +424,7 @@ std::vector<double> initial_guess(Transcription& t, const Model& model, const Sc
     x0[xv.q()] = 1.0;
     x0[xv.v()] = speed;
     t.invalidate();
-    const Eigen::VectorXd& y = t.outputs(x.data(), 0);
+    const Eigen::VectorXd y = t.knot_outputs(x.data(), 0);
     layout::KnotOutputs yo{nj};
     double extent = 0.0;
     for (int i = 0; i < 6; ++i)
@@ -474,7 +473,7 @@ std::vector<double> initial_guess(Transcription& t, const Model& model, const Sc
       for (int i = 0; i < 4; ++i) x0[xv.q() + i] = q[i];
       x0[xv.u()] = u;
       make_lifted_consistent(t, x, nj, 0, 0);
-      const Eigen::VectorXd& y = t.outputs(x.data(), 0);
+      const Eigen::VectorXd y = t.knot_outputs(x.data(), 0);
       return Eigen::Vector2d(y[0], y[2]);  // body x and z force balance
     };
     for (int it = 0; it < 15; ++it) {
@@ -748,10 +747,7 @@ std::string initial_state_infeasibility(Transcription& t, const Model& model, co
   for (int i = 0; i < 4; ++i) x0[xv.q() + i] = sc.initial.quaternion[i];
   for (int j = 0; j < nj; ++j)
     x0[xv.s() + j] = sc.initial.joint_positions.size() ? sc.initial.joint_positions[j] : 0.0;
-  {  // the lifted air velocities of knot 0 consistent with its state
-    const Eigen::VectorXd y = t.knot_outputs(x.data(), 0);
-    for (int i = 0; i < 9; ++i) x0[xv.air_velocity() + i] -= y[yo.air_velocity() + i];
-  }
+  make_lifted_consistent(t, x, nj, 0, 0);
   auto dynamics = [&]() -> Eigen::VectorXd {  // knot 0 alone: the check stays cheap
     return t.knot_outputs(x.data(), 0).segment(yo.dynamics(), nd);
   };
