@@ -47,13 +47,9 @@ set(MORPHDRONE_MODEL_FUNCTIONS
     model_NN_frame_jacobians model_NN_aero model_NN_propulsion model_NN_power
     knot_NN knot_NN_jac knot_NN_hess)
 set(GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
-# The generator imports morphdrone from the sources and CasADi from wherever the build's Python
-# finds it. pip's isolated build environment reaches its packages through PYTHONPATH, so the
-# sources are put in front of it rather than in its place.
-set(MORPHDRONE_GENERATOR_PYTHONPATH ${CMAKE_CURRENT_SOURCE_DIR}/python)
-if(NOT "$ENV{PYTHONPATH}" STREQUAL "")
-  string(APPEND MORPHDRONE_GENERATOR_PYTHONPATH ":$ENV{PYTHONPATH}")
-endif()
+# Build steps in Python import morphdrone from the sources and CasADi from wherever the build's
+# Python finds it (pip's isolated build environment: through PYTHONPATH, which must be kept).
+set(MORPHDRONE_RUN_MODULE ${Python_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/run_python_module.py)
 set(GEN_SOURCES "")
 foreach(n ${MORPHDRONE_VARIANTS})
   foreach(f ${MORPHDRONE_MODEL_FUNCTIONS})
@@ -67,8 +63,7 @@ file(GLOB GENERATOR_DEPS CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/aero/control_basis.py)
 add_custom_command(
   OUTPUT ${GEN_SOURCES}
-  COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${MORPHDRONE_GENERATOR_PYTHONPATH}
-          ${Python_EXECUTABLE} -m morphdrone.model.generate --out ${GEN_DIR}
+  COMMAND ${MORPHDRONE_RUN_MODULE} morphdrone.model.generate --out ${GEN_DIR}
   DEPENDS ${GENERATOR_DEPS}
   COMMENT "Generating the model's C code with CasADi"
   VERBATIM)
@@ -137,8 +132,7 @@ if(MORPHDRONE_BUILD_TESTS)
   target_link_libraries(fly_straight PRIVATE morphdrone_core)
   add_custom_command(
     OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/twist.model
-    COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${MORPHDRONE_GENERATOR_PYTHONPATH}
-            ${Python_EXECUTABLE} -m morphdrone.model.export twist
+    COMMAND ${MORPHDRONE_RUN_MODULE} morphdrone.model.export twist
             -o ${CMAKE_CURRENT_BINARY_DIR}/twist.model
     DEPENDS ${GENERATOR_DEPS} ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/model/export.py
     COMMENT "Exporting the twist example design for the C++ example")
