@@ -6,7 +6,8 @@ shipped example designs with 1, 2 and 3 joints per wing; with our shipped aerody
 when ../shared/reference/aero is present, with the paper's tables fitted by our tool. Prints the
 median wall time over the repeats, the time in our function evaluations, iterations, status,
 mission time and energy, and the published code's figures measured on a machine like this one
-(METHOD.md §7).
+(METHOD.md §7). The designs take turns, one solve each per round: this machine's speed drifts by
+up to 30 % within minutes, and a drift then touches every design alike.
 
     python bench/bench_slalom.py [--repeats 5] [--aero ours paper] [--designs opt1 twist ...]
         [--linear-solvers ldl mumps] [--options '{"perturb_dec_fact": 0.5}']
@@ -84,12 +85,14 @@ def main() -> None:
     fields, ipopt = option_set(args.options)
     tmp = tempfile.TemporaryDirectory()
     fitted = paper_models(Path(tmp.name)) if "paper" in args.aero and SHARED.exists() else {}
-    print(f"scenario {args.scenario}, {args.repeats} solves each, medians")
+    print(f"scenario {args.scenario}, {args.repeats} solves each, medians; the designs take "
+          "turns, so that a drift of the machine's speed touches them alike")  # fmt: skip
     print("design | joints/wing | aero | linear solver | success | status | iterations | "
           "wall [s] | in functions [s] | in our LDL^T [s] (factorisations) | mission time [s] | "
           "energy [J] | "
           "published: wall, time, energy")  # fmt: skip
     print("---|" * 14)
+    cases = []  # (name, aero, linear solver, design, options)
     for name, design in designs(args.designs):
         for aero in args.aero:
             if aero == "paper":
@@ -103,18 +106,23 @@ def main() -> None:
                                                    wing=str(wing)))  # fmt: skip
             for linear_solver in args.linear_solvers:
                 options = SolveOptions(linear_solver=linear_solver, **fields, ipopt=ipopt)
-                runs = [solve(design, args.scenario, options) for _ in range(args.repeats)]
-                last = runs[-1]
-                wall = statistics.median(r.solve_time for r in runs)
-                fun = statistics.median(r.function_time for r in runs)
-                lin = statistics.median(r.linear_solver_time for r in runs)
-                pub = PUBLISHED.get(name)
-                pub_text = f"{pub[0]:.1f} s, {pub[1]:.2f} s, {pub[2]:.1f} J" if pub else "-"
-                print(f"{name} | {len(design.joints)} | {aero} | {linear_solver} | "
-                      f"{sum(r.success for r in runs)}/{len(runs)} | {last.status_text} | "
-                      f"{last.iterations} | {wall:.3f} | {fun:.3f} | "
-                      f"{lin:.3f} ({last.factorizations}) | {last.mission_time:.3f} | "
-                      f"{last.energy:.1f} | {pub_text}", flush=True)  # fmt: skip
+                cases.append((name, aero, linear_solver, design, options))
+    runs = [[] for _ in cases]
+    for _ in range(args.repeats):
+        for case, case_runs in zip(cases, runs, strict=True):
+            case_runs.append(solve(case[3], args.scenario, case[4]))
+    for (name, aero, linear_solver, design, _), case_runs in zip(cases, runs, strict=True):
+        last = case_runs[-1]
+        wall = statistics.median(r.solve_time for r in case_runs)
+        fun = statistics.median(r.function_time for r in case_runs)
+        lin = statistics.median(r.linear_solver_time for r in case_runs)
+        pub = PUBLISHED.get(name)
+        pub_text = f"{pub[0]:.1f} s, {pub[1]:.2f} s, {pub[2]:.1f} J" if pub else "-"
+        print(f"{name} | {len(design.joints)} | {aero} | {linear_solver} | "
+              f"{sum(r.success for r in case_runs)}/{len(case_runs)} | {last.status_text} | "
+              f"{last.iterations} | {wall:.3f} | {fun:.3f} | "
+              f"{lin:.3f} ({last.factorizations}) | {last.mission_time:.3f} | "
+              f"{last.energy:.1f} | {pub_text}", flush=True)  # fmt: skip
 
 
 if __name__ == "__main__":
