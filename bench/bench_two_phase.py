@@ -12,11 +12,19 @@ from __future__ import annotations
 import argparse
 import statistics
 
+import numpy as np
 from bench_slalom import designs
 
 
+def at_bounds(trajectory, limits) -> float:
+    """Share of (joint, knot) pairs whose acceleration is within 1 % of its bound."""
+    a = np.abs(np.asarray(trajectory.joint_accelerations))
+    return float((a >= 0.99 * np.asarray(limits.joint_acceleration)[:, None]).mean())
+
+
 def main() -> None:
-    from morphdrone.solver import SolveOptions, solve
+    from morphdrone.model import Model
+    from morphdrone.solver import SolveOptions, limits_of, solve
 
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--repeats", type=int, default=5)
@@ -28,9 +36,10 @@ def main() -> None:
     print(f"scenario {args.scenario}, weight {args.weight}, {args.repeats} runs each, medians")
     print("design | cold: iterations, wall [s], objective, energy [J] | phase 1: iterations, "
           "wall [s] | phase 2: iterations, wall [s], status | both [s] | phase 2 objective, "
-          "energy [J]")  # fmt: skip
-    print("---|" * 6)
+          "energy [J] | at the s_ddot bounds: cold, phase 1, phase 2")  # fmt: skip
+    print("---|" * 7)
     for name, design in designs(args.designs):
+        limits = limits_of(Model(design).description, SolveOptions())
         cold, first, second = [], [], []
         for _ in range(args.repeats):
             cold.append(solve(design, args.scenario, SolveOptions()))
@@ -45,7 +54,9 @@ def main() -> None:
         both = statistics.median(x.solve_time + y.solve_time for x, y in pairs)
         print(f"{name} | {c.iterations}, {wall_cold:.3f}, {c.objective:.3f}, {c.energy:.2f} | "
               f"{a.iterations}, {wall_a:.3f} | {b.iterations}, {wall_b:.3f}, {b.status_text} | "
-              f"{both:.3f} | {b.objective:.3f}, {b.energy:.2f}", flush=True)  # fmt: skip
+              f"{both:.3f} | {b.objective:.3f}, {b.energy:.2f} | "
+              f"{at_bounds(c, limits):.2f}, {at_bounds(a, limits):.2f}, "
+              f"{at_bounds(b, limits):.2f}", flush=True)  # fmt: skip
 
 
 if __name__ == "__main__":
