@@ -161,7 +161,9 @@ def knot_derivatives(model: SymbolicModel) -> tuple[ca.Function, ca.Function, ca
         mask[i] = 0.0
     lagrangian = ca.dot(lam * ca.DM(mask), y)
     jac = ca.jacobian(y, z)
-    hess = ca.tril(ca.hessian(lagrangian, z)[0])
+    # the Jacobian of the gradient, not ca.hessian: the same entries in 12-22 % fewer
+    # instructions (three joints per wing: 82526 against 106402)
+    hess = ca.tril(ca.jacobian(ca.gradient(lagrangian, z), z))
     name = f.name()
     f_jac = ca.Function(name + "_jac", [x, xp, dt, params], [jac], ["x", "x_prev", "dt", "params"],
                         ["jac"])  # fmt: skip
