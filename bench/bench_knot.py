@@ -27,6 +27,21 @@ def point(nj: int, rng):
     return x, xp
 
 
+def hessian_gauge(rng=None) -> float:
+    """Median time [us] of the three-joint knot Hessian: a fixed workload that tells how fast
+    this machine runs at the moment (its speed drifts by up to 2x from one hour to the next)."""
+    rng = rng or np.random.default_rng(0)
+    design = Design(
+        wing=WingGeometry(chord=0.2, aspect_ratio=4.5, x=-0.3),
+        joints=tuple(JointSpec(k, "XC330-M181-T") for k in CHAINS[3]),
+        propulsion_unit="T-LF40 2450kv T-5150R propeller",
+    )
+    model = Model(design)
+    x, xp = point(6, rng)
+    lam = rng.normal(size=sum(s for _, s in output_sizes(6)))
+    return _core.benchmark_knot(3, x, xp, 0.05, model.parameters, lam)["hessian"] * 1e6
+
+
 def main() -> None:
     rng = np.random.default_rng(0)
     print("joints/wing | value [us] | Jacobian [us] | Hessian [us] | sum x 91 knots [ms]")

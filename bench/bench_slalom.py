@@ -7,7 +7,9 @@ when ../shared/reference/aero is present, with the paper's tables fitted by our 
 median wall time over the repeats, the time in our function evaluations, iterations, status,
 mission time and energy, and the published code's figures measured on a machine like this one
 (METHOD.md §7). The designs take turns, one solve each per round: this machine's speed drifts by
-up to 30 % within minutes, and a drift then touches every design alike.
+up to 2x from one hour to the next, and a drift then touches every design alike. A gauge (the
+three-joint knot Hessian of bench_knot.py) timed before and after the solves says how fast the
+machine ran.
 
     python bench/bench_slalom.py [--repeats 5] [--aero ours paper] [--designs opt1 twist ...]
         [--linear-solvers ldl mumps] [--options '{"perturb_dec_fact": 0.5}']
@@ -22,6 +24,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from bench_knot import hessian_gauge
 from run_folder import option_set
 
 SHARED = Path(__file__).resolve().parents[1].parent / "shared" / "reference"
@@ -107,6 +110,7 @@ def main() -> None:
             for linear_solver in args.linear_solvers:
                 options = SolveOptions(linear_solver=linear_solver, **fields, ipopt=ipopt)
                 cases.append((name, aero, linear_solver, design, options))
+    gauge_before = hessian_gauge()
     runs = [[] for _ in cases]
     for _ in range(args.repeats):
         for case, case_runs in zip(cases, runs, strict=True):
@@ -123,6 +127,8 @@ def main() -> None:
               f"{last.iterations} | {wall:.3f} | {fun:.3f} | "
               f"{lin:.3f} ({last.factorizations}) | {last.mission_time:.3f} | "
               f"{last.energy:.1f} | {pub_text}", flush=True)  # fmt: skip
+    print(f"machine gauge (bench_knot.py's three-joint knot Hessian): {gauge_before:.1f} us "
+          f"before the solves, {hessian_gauge():.1f} us after")  # fmt: skip
 
 
 if __name__ == "__main__":
