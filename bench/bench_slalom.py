@@ -7,9 +7,9 @@ when ../shared/reference/aero is present, with the paper's tables fitted by our 
 median wall time over the repeats, the time in our function evaluations, iterations, status,
 mission time and energy, and the published code's figures measured on a machine like this one
 (METHOD.md §7). The designs take turns, one solve each per round: this machine's speed drifts by
-up to 2x from one hour to the next, and a drift then touches every design alike. A gauge (the
-three-joint knot Hessian of bench_knot.py) timed before and after the solves says how fast the
-machine ran.
+up to 2x from one hour to the next, and a drift then touches every design alike. A rough gauge (the
+three-joint knot Hessian of bench_knot.py, timed before and after the solves) tells a fast hour
+from a slow one; it does not follow the drift exactly.
 
     python bench/bench_slalom.py [--repeats 5] [--aero ours paper] [--designs opt1 twist ...]
         [--linear-solvers ldl mumps] [--options '{"perturb_dec_fact": 0.5}']
