@@ -274,8 +274,9 @@ Eigen::Vector3d hermite(const Eigen::Vector3d& p0, const Eigen::Vector3d& m0,
          (t3 - t2) * m1;
 }
 
-// Makes the lifted air velocities of every knot consistent with its state: the outputs are lifted
-// minus kinematic value, and the kinematic value does not depend on the lifted variables.
+// Makes the lifted air velocities of knots first..last consistent with their states: the outputs
+// are lifted minus kinematic value, and the kinematic value does not depend on the lifted
+// variables.
 void make_lifted_consistent(Transcription& t, std::vector<double>& x, int nj, int first,
                             int last) {
   layout::KnotVariables xv{nj};
@@ -423,7 +424,6 @@ std::vector<double> initial_guess(Transcription& t, const Model& model, const Sc
     double* x0 = x.data();
     x0[xv.q()] = 1.0;
     x0[xv.v()] = speed;
-    t.invalidate();
     const Eigen::VectorXd y = t.knot_outputs(x.data(), 0);
     layout::KnotOutputs yo{nj};
     double extent = 0.0;
