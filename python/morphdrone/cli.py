@@ -66,6 +66,24 @@ def _add_joint_acceleration_weight(parser) -> None:
                              "spares three-joint designs many iterations)")  # fmt: skip
 
 
+def _add_ipopt_flag(parser) -> None:
+    parser.add_argument("--ipopt", action="append", default=[], metavar="NAME=VALUE",
+                        help="an Ipopt option on top of morphdrone's (repeatable), e.g. "
+                             "--ipopt mu_strategy=monotone")  # fmt: skip
+
+
+def _ipopt_options(entries: list[str]) -> dict[str, str]:
+    """`--ipopt NAME=VALUE` entries as SolveOptions.ipopt (names and values are checked by
+    SolveOptions.validate against what Ipopt registered)."""
+    out = {}
+    for entry in entries:
+        name, sep, value = entry.partition("=")
+        if not sep or not name.strip() or not value.strip():
+            raise ValueError(f"--ipopt {entry!r}: expected NAME=VALUE, e.g. tol=1e-7")
+        out[name.strip()] = value.strip()
+    return out
+
+
 def _fly(args) -> int:
     from .scenarios import load_scenario
     from .solver import SolveOptions, solve
@@ -74,7 +92,8 @@ def _fly(args) -> int:
     scenario = load_scenario(args.scenario)
     options = SolveOptions(max_iterations=args.max_iterations, max_cpu_time=args.max_cpu_time,
                            print_level=args.print_level,
-                           joint_acceleration_weight=args.joint_acceleration_weight)  # fmt: skip
+                           joint_acceleration_weight=args.joint_acceleration_weight,
+                           ipopt=_ipopt_options(args.ipopt))  # fmt: skip
     print(f"solving {scenario.name} for {design.name} ...", file=sys.stderr)
     trajectory = solve(design, scenario, options)
     out = Path(args.out)
@@ -98,6 +117,7 @@ def _fly(args) -> int:
 def _validate(args) -> int:
     from . import validate as v
     from .scenarios import load_scenario, validation_sweep
+    from .solver import SolveOptions
 
     if args.workers < 1:
         raise ValueError(f"--workers must be >= 1, got {args.workers}")
@@ -117,6 +137,9 @@ def _validate(args) -> int:
              "max_restoration_iterations": args.max_restoration_iterations,
              "time_step_max": args.time_step_max,
              "joint_acceleration_weight": args.joint_acceleration_weight}  # fmt: skip
+    if args.ipopt:  # only when given, so that the stores of earlier runs keep their key
+        solve["ipopt"] = _ipopt_options(args.ipopt)
+    SolveOptions(**solve).validate()  # before the log line: a bad value is a one-line error
     out = Path(args.out)
     where = args.scheduler or f"{args.workers} local processes"
     v.log(f"validate: {len(designs)} design(s) x {len(scenarios)} scenarios on {where} -> {out}")
@@ -210,6 +233,7 @@ def build_parser() -> argparse.ArgumentParser:
     fly.add_argument("--max-cpu-time", type=float, default=60.0, help="seconds per attempt")
     fly.add_argument("--print-level", type=int, default=0, help="Ipopt's print level (0-12)")
     _add_joint_acceleration_weight(fly)
+    _add_ipopt_flag(fly)
     fly.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
     _add_aero_flags(fly)
     fly.set_defaults(func=_fly)
@@ -234,6 +258,7 @@ def build_parser() -> argparse.ArgumentParser:
                      help="upper bound of the time steps (default 0.1 s, the paper's); with N = "
                           "2d + 30 knots it caps a mission's duration")  # fmt: skip
     _add_joint_acceleration_weight(val)
+    _add_ipopt_flag(val)
     val.add_argument("--max-restoration-iterations", type=int, default=0, metavar="N",
                      help="end an attempt after N iterations in a row restoring feasibility "
                           "(0: no limit)")  # fmt: skip

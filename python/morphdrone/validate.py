@@ -195,9 +195,10 @@ def run_validation(
     """Run (or resume) the sweep into run_dir/results.sqlite; returns the sweep summary, the store
     and the options (whose hash keys this run's results)."""
     run = Path(run_dir).resolve()
-    run.mkdir(parents=True, exist_ok=True)
     options = ValidateOptions(solve=dict(solve or {}), run_dir=str(run) if trajectories else None,
                               task_timeout=task_timeout)  # fmt: skip
+    options.solve_options().validate()  # a bad option: one clear error before anything is written
+    run.mkdir(parents=True, exist_ok=True)
     store = ResultStore(run / STORE_NAME)
     tasks = make_tasks(designs, scenarios)
     # Which designs/scenarios/options this folder is about: the report reads it back.

@@ -62,6 +62,16 @@ def test_fly_takes_the_joint_acceleration_weight(tmp_path, capsys):
     assert "joint_acceleration_weight must be a finite number >= 0" in capsys.readouterr().err
 
 
+def test_fly_passes_ipopt_options(tmp_path, capsys):
+    args = ["fly", DESIGN, MISSION, "--out", str(tmp_path), "--no-plots"]
+    # One iteration allowed: the solve must stop there, so the option reached Ipopt.
+    assert main([*args, "--ipopt", "max_iter=1", "--ipopt", "mu_strategy=monotone"]) == 1
+    summary = json.loads(capsys.readouterr().out)
+    assert not summary["success"] and summary["iterations"] <= 2, summary
+    assert main([*args, "--ipopt", "mu_strategy=sideways"]) == 2
+    assert "mu_strategy" in capsys.readouterr().err
+
+
 def test_fly_no_plots(tmp_path, capsys):
     assert main(["fly", DESIGN, MISSION, "--out", str(tmp_path), "--no-plots"]) == 0
     assert "plots" not in json.loads(capsys.readouterr().out)

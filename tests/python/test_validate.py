@@ -87,6 +87,13 @@ def test_rerun_recomputes_nothing(run, capsys):
         (["validate", DESIGN, "--scenarios", "nowhere:d=3"], "nowhere:d=3"),
         (["validate", DESIGN, "--scenarios", "missing.yaml"], "missing.yaml"),
         (["validate", DESIGN, "--scenarios", CHEAP[0], "--workers", "0"], "workers"),
+        (["validate", DESIGN, "--scenarios", CHEAP[0], "--ipopt", "tol"], "NAME=VALUE"),
+        (
+            ["validate", DESIGN, "--scenarios", CHEAP[0], "--ipopt", "no_such_option=1"],
+            "no_such_option",
+        ),
+        (["validate", DESIGN, "--scenarios", CHEAP[0], "--ipopt", "tol=abc"], "takes a number"),
+        (["validate", DESIGN, "--scenarios", CHEAP[0], "--max-iterations", "-1"], "max_iterations"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(argv, needle, tmp_path, capsys):
