@@ -4,15 +4,20 @@
 For the published designs opt1-opt4 (read from ../shared/reference/designs when present) and the
 shipped example designs with 1, 2 and 3 joints per wing; with our shipped aerodynamic models and,
 when ../shared/reference/aero is present, with the paper's tables fitted by our tool. Prints the
-median wall time over the repeats, the time in our function evaluations, iterations, status,
-mission time and energy, and the published code's figures measured on a machine like this one
-(METHOD.md §7). The designs take turns, one solve each per round: this machine's speed drifts by
+median wall time over the repeats, the time in our function evaluations, the median iterations,
+status, mission time and energy, and the published code's figures measured on a machine like this
+one (METHOD.md §7). The designs take turns, one solve each per round: this machine's speed drifts by
 up to 2x from one hour to the next, and a drift then touches every design alike. A rough gauge (the
 three-joint knot Hessian of bench_knot.py, timed before and after the solves) tells a fast hour
 from a slow one; it does not follow the drift exactly.
 
+With --jitter, solve k of a design flies the slalom from an initial speed scaled by (1 + k 1e-9)
+instead of the very same problem again, and the iterations of every solve are printed: on the
+three-joint designs with the paper's cost such a change alone moves the iterations by tens
+(opt3: 97-140), so one problem solved five times shows one draw of a wide spread.
+
     python bench/bench_slalom.py [--repeats 5] [--aero ours paper] [--designs opt1 twist ...]
-        [--linear-solvers ldl mumps] [--options '{"perturb_dec_fact": 0.5}']
+        [--linear-solvers ldl mumps] [--options '{"perturb_dec_fact": 0.5}'] [--jitter]
 """
 
 from __future__ import annotations
@@ -56,6 +61,19 @@ def paper_models(folder: Path) -> dict:
     return out
 
 
+def jittered(scenario, k: int):
+    """The scenario with its initial speed scaled by (1 + k 1e-9): the same mission to any
+    engineer's eye, another draw of the solver's rounding."""
+    import numpy as np
+
+    if k == 0:
+        return scenario
+    initial = dataclasses.replace(
+        scenario.initial, velocity=np.asarray(scenario.initial.velocity) * (1 + k * 1e-9)
+    )
+    return dataclasses.replace(scenario, initial=initial)
+
+
 def designs(names: list[str]):
     from morphdrone.design import Design, load_example
 
@@ -72,6 +90,7 @@ def designs(names: list[str]):
 
 def main() -> None:
     from morphdrone.design import AeroModels
+    from morphdrone.scenarios import load_scenario
     from morphdrone.solver import SolveOptions, solve
 
     parser = argparse.ArgumentParser(description=__doc__)
@@ -84,8 +103,13 @@ def main() -> None:
     parser.add_argument("--options", default="{}",
                         help='JSON, as in bench_options.py: "solve.NAME" keys set SolveOptions '
                              "fields, the others are Ipopt options")  # fmt: skip
+    parser.add_argument("--jitter", action="store_true",
+                        help="solve k from the initial speed times (1 + k 1e-9), and print "
+                             "every solve's iterations")  # fmt: skip
     args = parser.parse_args()
     fields, ipopt = option_set(args.options)
+    base = load_scenario(args.scenario)
+    scenarios = [jittered(base, k if args.jitter else 0) for k in range(args.repeats)]
     tmp = tempfile.TemporaryDirectory()
     fitted = paper_models(Path(tmp.name)) if "paper" in args.aero and SHARED.exists() else {}
     print(f"scenario {args.scenario}, {args.repeats} solves each, medians; the designs take "
@@ -112,21 +136,27 @@ def main() -> None:
                 cases.append((name, aero, linear_solver, design, options))
     gauge_before = hessian_gauge()
     runs = [[] for _ in cases]
-    for _ in range(args.repeats):
+    for scenario in scenarios:
         for case, case_runs in zip(cases, runs, strict=True):
-            case_runs.append(solve(case[3], args.scenario, case[4]))
+            case_runs.append(solve(case[3], scenario, case[4]))
     for (name, aero, linear_solver, design, _), case_runs in zip(cases, runs, strict=True):
         last = case_runs[-1]
         wall = statistics.median(r.solve_time for r in case_runs)
         fun = statistics.median(r.function_time for r in case_runs)
         lin = statistics.median(r.linear_solver_time for r in case_runs)
+        iterations = statistics.median(r.iterations for r in case_runs)
         pub = PUBLISHED.get(name)
         pub_text = f"{pub[0]:.1f} s, {pub[1]:.2f} s, {pub[2]:.1f} J" if pub else "-"
         print(f"{name} | {len(design.joints)} | {aero} | {linear_solver} | "
               f"{sum(r.success for r in case_runs)}/{len(case_runs)} | {last.status_text} | "
-              f"{last.iterations} | {wall:.3f} | {fun:.3f} | "
+              f"{iterations:g} | {wall:.3f} | {fun:.3f} | "
               f"{lin:.3f} ({last.factorizations}) | {last.mission_time:.3f} | "
               f"{last.energy:.1f} | {pub_text}", flush=True)  # fmt: skip
+        if args.jitter:
+            each = " ".join(str(r.iterations) + ("" if r.success else "!") for r in case_runs)
+            print(f"  iterations of the {len(case_runs)} jittered solves ('!': failed): "
+                  f"{each}; energy {min(r.energy for r in case_runs):.2f}-"
+                  f"{max(r.energy for r in case_runs):.2f} J", flush=True)  # fmt: skip
     print(f"machine gauge (bench_knot.py's three-joint knot Hessian): {gauge_before:.1f} us "
           f"before the solves, {hessian_gauge():.1f} us after")  # fmt: skip
 
