@@ -27,34 +27,31 @@ def point(nj: int, rng):
     return x, xp
 
 
-def hessian_gauge(rng=None) -> float:
-    """Median time [us] of the three-joint knot Hessian: a fixed workload that tells how fast
-    this machine runs at the moment (its speed drifts by up to 2x from one hour to the next)."""
-    rng = rng or np.random.default_rng(0)
+def knot_timings(n: int, rng) -> dict:
+    """Seconds per call of the n-joint knot function, its Jacobian and its Hessian, at a random
+    point of a fixed design."""
     design = Design(
         wing=WingGeometry(chord=0.2, aspect_ratio=4.5, x=-0.3),
-        joints=tuple(JointSpec(k, "XC330-M181-T") for k in CHAINS[3]),
+        joints=tuple(JointSpec(k, "XC330-M181-T") for k in CHAINS[n]),
         propulsion_unit="T-LF40 2450kv T-5150R propeller",
     )
     model = Model(design)
-    x, xp = point(6, rng)
-    lam = rng.normal(size=sum(s for _, s in output_sizes(6)))
-    return _core.benchmark_knot(3, x, xp, 0.05, model.parameters, lam)["hessian"] * 1e6
+    x, xp = point(2 * n, rng)
+    lam = rng.normal(size=sum(s for _, s in output_sizes(2 * n)))
+    return _core.benchmark_knot(n, x, xp, 0.05, model.parameters, lam)
+
+
+def hessian_gauge(rng=None) -> float:
+    """Median time [us] of the three-joint knot Hessian: a fixed workload that tells how fast
+    this machine runs at the moment (its speed drifts by up to 2x from one hour to the next)."""
+    return knot_timings(3, rng or np.random.default_rng(0))["hessian"] * 1e6
 
 
 def main() -> None:
     rng = np.random.default_rng(0)
     print("joints/wing | value [us] | Jacobian [us] | Hessian [us] | sum x 91 knots [ms]")
-    for n, chain in CHAINS.items():
-        design = Design(
-            wing=WingGeometry(chord=0.2, aspect_ratio=4.5, x=-0.3),
-            joints=tuple(JointSpec(k, "XC330-M181-T") for k in chain),
-            propulsion_unit="T-LF40 2450kv T-5150R propeller",
-        )
-        model = Model(design)
-        x, xp = point(2 * n, rng)
-        lam = rng.normal(size=sum(s for _, s in output_sizes(2 * n)))
-        t = _core.benchmark_knot(n, x, xp, 0.05, model.parameters, lam)
+    for n in CHAINS:
+        t = knot_timings(n, rng)
         total = (t["value"] + t["jacobian"] + t["hessian"]) * 91 * 1e3
         print(f"{n:11d} | {t['value'] * 1e6:10.2f} | {t['jacobian'] * 1e6:13.2f} | "
               f"{t['hessian'] * 1e6:12.2f} | {total:.2f}")  # fmt: skip

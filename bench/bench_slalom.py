@@ -29,6 +29,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
 from bench_knot import hessian_gauge
 from run_folder import option_set
 
@@ -64,8 +65,6 @@ def paper_models(folder: Path) -> dict:
 def jittered(scenario, k: int):
     """The scenario with its initial speed scaled by (1 + k 1e-9): the same mission to any
     engineer's eye, another draw of the solver's rounding."""
-    import numpy as np
-
     if k == 0:
         return scenario
     initial = dataclasses.replace(
