@@ -173,6 +173,7 @@ class DesignSpace:
                     f"{where}.{name}: {bad[0]:g} is outside the allowed range {r.describe()}"
                 )
             wing[name] = vals
+        _check_wing_models(wing["aspect_ratio"], f"{where}.aspect_ratio")
         kinds = data.get("joint_kinds", list(JOINT_KIND_CHOICES))
         if not isinstance(kinds, list) or not kinds:
             raise CodesignError(
@@ -389,6 +390,22 @@ class DesignSpace:
         out["controller_weight"] = d.controller_weight
         out["mass"] = round(d.mass_properties().mass, 6)
         return out
+
+
+def _check_wing_models(aspect_ratios: Sequence[float], where: str) -> None:
+    """Every aspect ratio of the space must have a shipped wing model: a decoded design uses the
+    shipped models, and one without would fail mid-run (the space takes no model files)."""
+    from morphdrone.aero.models import available_shipped
+
+    available = available_shipped()["wing"]
+    for ar in aspect_ratios:
+        if not any(abs(a - ar) < 1e-9 for a in available):
+            raise CodesignError(
+                f"{where}: {ar:g} has no shipped wing aerodynamic model, and the designs of a "
+                f"co-design fly the shipped models; choose among the shipped aspect ratios "
+                f"({', '.join(f'{a:g}' for a in available)}) or build and ship a model for it "
+                f"(`morphdrone aero build`, `morphdrone aero fit`, docs/aerodynamics.md)"
+            )
 
 
 def _names(spec: Any, known: list[str], where: str, what: str) -> list[str]:

@@ -211,12 +211,20 @@ class JointSpec:
     servomotor: str  # catalog name
 
 
+NO_AERO = "none"  # an AeroModels entry that flies the body without aerodynamics (an opt-in)
+
+
 @dataclass(frozen=True)
 class AeroModels:
-    """Fitted aerodynamic model files; None = the shipped model. Both wings share `wing`."""
+    """Fitted aerodynamic model files; None = the shipped model; "none" (NO_AERO) = no
+    aerodynamic forces on that body, an explicit opt-in. Both wings share `wing`."""
 
     fuselage: str | None = None
     wing: str | None = None
+
+    def disabled(self) -> tuple[str, ...]:
+        """The bodies flown without aerodynamics ("none"), e.g. ("wing",)."""
+        return tuple(b for b in ("fuselage", "wing") if getattr(self, b) == NO_AERO)
 
 
 @dataclass(frozen=True)
@@ -442,8 +450,9 @@ class Design:
         return mass_properties(self)
 
     def to_description(self, aero: str = "auto") -> ModelDescription:
-        """The numeric multibody model. `aero`: "auto" (the design's or the shipped aero models,
-        zeros with a warning if none can be loaded), "require" (raise instead) or "zeros"."""
+        """The numeric multibody model. `aero`: "auto" (the design's or the shipped aero models;
+        DesignError when a body has neither, unless its aero_models entry is "none"), "require"
+        (the same, and "none" is an error too) or "zeros" (mass and kinematics only)."""
         return build_description(self, aero)
 
     def to_urdf(self, path: str | Path | None = None) -> str:
@@ -507,40 +516,61 @@ def _zeros_model(reason: str) -> AeroModelCoefficients:
     return AeroModelCoefficients(np.zeros((6, _n_basis())), name=f"zeros ({reason})")
 
 
+def missing_wing_model_message(aspect_ratio: float, available: list[float]) -> str:
+    """What to do when no shipped wing model has the design's aspect ratio."""
+    shipped = ", ".join(f"{a:g}" for a in available) or "none"
+    return (
+        f"wing.aspect_ratio = {aspect_ratio:g} has no shipped aerodynamic model (shipped aspect "
+        f"ratios: {shipped}). Build one with `morphdrone aero build --body wing --aspect-ratio "
+        f"{aspect_ratio:g} -o DIR` and `morphdrone aero fit DIR/wing_ar{aspect_ratio:.1f}.csv "
+        f"--body wing --aspect-ratio {aspect_ratio:g} -o MODEL.yaml` (docs/aerodynamics.md), then give it as `aero_models: {{wing: MODEL.yaml}}` in the "
+        f"design YAML or `--wing-aero MODEL.yaml`; or choose a shipped aspect ratio. To fly "
+        f"without wing aerodynamics on purpose: `aero_models: {{wing: none}}` or `--wing-aero none`"
+    )
+
+
 def _aero_model_for(
-    body: str, aspect_ratio: float | None, path: Path | None, mode: str = "auto"
-) -> AeroModelCoefficients:
+    body: str, aspect_ratio: float | None, path: Path | None, mode: str = "auto",
+    disabled: bool = False,
+) -> AeroModelCoefficients:  # fmt: skip
     """The fitted aero model of a body ('fuselage' or 'wing'): from `path` if given, else the
-    shipped one for the aspect ratio (morphdrone.aero.models). An explicit path must load. Without
-    one, mode "auto" falls back to zeros with a warning when no shipped model can be loaded,
-    "require" raises, "zeros" does not try (mass and kinematics only)."""
+    shipped one for the aspect ratio (morphdrone.aero.models). A model that cannot be found or
+    loaded is a DesignError that says how to make one; `disabled` (the design's aero_models entry
+    is "none") gives zeros with a warning, an explicit opt-in. Mode "zeros" does not try (mass and
+    kinematics only); "require" refuses `disabled` too."""
     if mode not in AERO_MODES:
         raise DesignError(f"aero mode {mode!r} is not one of {', '.join(AERO_MODES)}")
+    if mode == "zeros" and (path is None or disabled):
+        return _zeros_model(f"{body}: aero models not requested")
+    if disabled:
+        if mode == "require":
+            raise DesignError(f"aero_models.{body} is 'none' but an aerodynamic model is required")
+        # loud on purpose: results without a body's aerodynamics are not physical
+        warnings.warn(
+            f"flying without {body} aerodynamics (aero_models.{body}: none)", stacklevel=3
+        )
+        return _zeros_model(f"{body}: aero_models.{body} is none")
     if path is not None and not path.is_file():
         raise DesignError(f"aero_models.{body}: cannot read aero model file {path}")
-    if path is None and mode == "zeros":
-        return _zeros_model(f"{body}: aero models not requested")
     try:
         from morphdrone.aero import models as aero_models  # the aero work package's loader
     except ImportError as exc:
-        if path is not None or mode == "require":
-            raise DesignError(
-                f"aero_models.{body}: morphdrone.aero.models (the model loader) is not available"
-            ) from exc
-        warnings.warn(f"no aero model loader: {body} aerodynamics set to zero", stacklevel=3)
-        return _zeros_model(f"{body}: no aero model loader")
+        raise DesignError(
+            f"aero_models.{body}: morphdrone.aero.models (the model loader) is not available"
+        ) from exc
     if path is not None:
         try:
             return aero_models.as_description(aero_models.load_model(path))
         except (OSError, ValueError) as exc:
             raise DesignError(f"aero_models.{body}: cannot load {path}: {exc}") from exc
+    if body == "wing" and aspect_ratio is not None:
+        available = aero_models.available_shipped()["wing"]
+        if not any(abs(a - float(aspect_ratio)) < 1e-9 for a in available):
+            raise DesignError(missing_wing_model_message(float(aspect_ratio), available))
     try:
         return aero_models.as_description(aero_models.load_shipped(body, aspect_ratio))
     except (OSError, ValueError) as exc:
-        if mode == "require":
-            raise DesignError(f"aero_models.{body}: no shipped model: {exc}") from exc
-        warnings.warn(f"{exc}; {body} aerodynamics set to zero", stacklevel=3)
-        return _zeros_model(f"{body}: {exc}")
+        raise DesignError(f"aero_models.{body}: no shipped model: {exc}") from exc
 
 
 def _n_basis() -> int:
@@ -553,8 +583,15 @@ def aero_bodies(design: Design, aero: str = "auto") -> list[AeroBody]:
     c, b = design.wing.chord, design.wing.span
     n = len(design.joints)
     files = design.aero_models
-    fuselage_model = _aero_model_for("fuselage", None, design.resolve(files.fuselage), aero)
-    wing_model = _aero_model_for("wing", design.wing.aspect_ratio, design.resolve(files.wing), aero)
+    off = files.disabled()
+    fuselage_model = _aero_model_for(
+        "fuselage", None, None if "fuselage" in off else design.resolve(files.fuselage), aero,
+        disabled="fuselage" in off,
+    )  # fmt: skip
+    wing_model = _aero_model_for(
+        "wing", design.wing.aspect_ratio, None if "wing" in off else design.resolve(files.wing),
+        aero, disabled="wing" in off,
+    )  # fmt: skip
     out = [
         AeroBody(
             name="fuselage",
