@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 
 #include "morphdrone/generated.hpp"
+#include "morphdrone_build_info.hpp"  // written by CMake from cmake/build_info.hpp.in
 #include "morphdrone/model.hpp"
 #include "morphdrone/problem.hpp"
 
@@ -257,6 +258,46 @@ PYBIND11_MODULE(_core, m) {
         "Raises ValueError for an Ipopt option Ipopt does not know or a value it refuses.");
   m.def("ldl_solver_available", &ldl_solver_available,
         "Whether this build has the LDL^T linear solver (SolveOptions.linear_solver = 'ldl').");
+  m.def(
+      "build_info",
+      [] {
+        // the vector instructions this translation unit (compiled like the core) may use
+        py::list isa;
+#ifdef __SSE4_2__
+        isa.append("sse4.2");
+#endif
+#ifdef __AVX__
+        isa.append("avx");
+#endif
+#ifdef __AVX2__
+        isa.append("avx2");
+#endif
+#ifdef __FMA__
+        isa.append("fma");
+#endif
+#ifdef __AVX512F__
+        isa.append("avx512f");
+#endif
+        py::dict d;
+        d["version"] = MORPHDRONE_BUILD_VERSION;
+        d["ldl"] = ldl_solver_available();
+        d["ldl_state"] = MORPHDRONE_BUILD_LDL_STATE;
+        d["native"] = static_cast<bool>(MORPHDRONE_BUILD_NATIVE);
+        d["arch_flags"] = MORPHDRONE_BUILD_ARCH_FLAGS;
+        d["instruction_sets"] = isa;
+        d["eigen_max_align_bytes"] = EIGEN_MAX_ALIGN_BYTES;
+        d["eigen_version"] = std::to_string(EIGEN_WORLD_VERSION) + "." +
+                             std::to_string(EIGEN_MAJOR_VERSION) + "." +
+                             std::to_string(EIGEN_MINOR_VERSION);
+        d["generated_code_optimisation"] = MORPHDRONE_BUILD_GENERATED_OPT;
+        d["build_type"] = MORPHDRONE_BUILD_TYPE;
+        d["compiler"] = MORPHDRONE_BUILD_COMPILER;
+        d["ipopt_version"] = MORPHDRONE_BUILD_IPOPT_VERSION;
+        d["ipopt_libraries"] = MORPHDRONE_BUILD_IPOPT_LIBRARIES;
+        d["lapack_libraries"] = MORPHDRONE_BUILD_LAPACK_LIBRARIES;
+        return d;
+      },
+      "Facts of this build: LDL^T solver, native-code flags, Ipopt, LAPACK/BLAS, compiler.");
   m.def("validate", &validate, py::arg("model"), py::arg("scenario"), py::arg("limits"));
   m.def("initial_state_infeasibility", &initial_state_infeasibility, py::arg("model"),
         py::arg("scenario"), py::arg("limits"),

@@ -3,8 +3,12 @@
     PYTHONPATH=python python -m morphdrone.aero.compare_reference [REFERENCE_DIR]
 
 prints a Markdown table (docs/aerodynamics.md) of the lift slope, the zero-lift drag and the
-pitching-moment slope per body, and the moment reference point the paper's C_m slope implies
-when both models put the aerodynamic centre at the same place (ours: VLM)."""
+pitching-moment slope per body, and the thin-airfoil check of the moment reference: C_m about a
+point x_ref has slope C_L_alpha (x_ref - x_ac) / c, so each model's slopes give its aerodynamic
+centre x_ac for the reference point it claims (the wing's centroid, 0.422 c behind the leading
+edge), and the point the paper's slopes imply when its aerodynamic centre is the VLM's. The
+column "paper at frame" is the paper's wing table with its moments transferred to the centroid
+(`conventions.from_paper(..., moment_offset=PAPER_WING_MOMENT_OFFSET)`)."""
 
 from __future__ import annotations
 
@@ -17,7 +21,7 @@ import numpy as np
 import pandas as pd
 
 from morphdrone.aero.build import FUSELAGE_COM, FUSELAGE_LENGTH, WING_ASPECT_RATIOS
-from morphdrone.aero.conventions import from_paper
+from morphdrone.aero.conventions import PAPER_WING_MOMENT_OFFSET, from_paper
 from morphdrone.aero.fit import fit_database
 from morphdrone.aero.models import AeroModel, load_shipped
 from morphdrone.design.mass import WingSection
@@ -58,13 +62,16 @@ def figures(model: AeroModel, reynolds: float) -> Figures:
     )
 
 
-def paper_model(reference_dir: Path, body: str, aspect_ratio: float | None) -> AeroModel:
+def paper_model(
+    reference_dir: Path, body: str, aspect_ratio: float | None, moment_offset: float = 0.0
+) -> AeroModel:
     name = (
         "fuselage_naca0014_tail0009.csv"
         if body == "fuselage"
         else f"wing_naca0009_ar{aspect_ratio:.1f}.csv"
     )
-    df = from_paper(pd.read_csv(Path(reference_dir) / "aero" / name))
+    table = pd.read_csv(Path(reference_dir) / "aero" / name)
+    df = from_paper(table, moment_offset=moment_offset, aspect_ratio=aspect_ratio)
     return fit_database(df, body=body, aspect_ratio=aspect_ratio)
 
 
@@ -75,6 +82,11 @@ def compare(reference_dir: Path = DEFAULT_REFERENCE) -> pd.DataFrame:
         re = REYNOLDS[body]
         ours = figures(load_shipped(body, ar), re)
         paper = figures(paper_model(reference_dir, body, ar), re)
+        at_frame = (
+            figures(paper_model(reference_dir, body, ar, PAPER_WING_MOMENT_OFFSET), re)
+            if body == "wing"
+            else paper
+        )
         # Our reference point, in reference chords behind the leading edge / nose.
         if body == "wing":
             x_ref = 0.25 + WingSection().centroid
@@ -95,7 +107,10 @@ def compare(reference_dir: Path = DEFAULT_REFERENCE) -> pd.DataFrame:
                 "CD0_diff": ours.zero_lift_drag - paper.zero_lift_drag,
                 "Cma_paper": paper.moment_slope,
                 "Cma_ours": ours.moment_slope,
+                "Cma_paper_at_frame": at_frame.moment_slope,
                 "x_ac_ours": x_ac,
+                "x_ac_paper": x_ref + paper.neutral_offset,
+                "x_ac_paper_at_frame": x_ref + at_frame.neutral_offset,
                 "x_ref_paper_implied": x_ac - paper.neutral_offset,
                 "x_ref_ours": x_ref,
             }
@@ -106,19 +121,23 @@ def compare(reference_dir: Path = DEFAULT_REFERENCE) -> pd.DataFrame:
 def markdown(df: pd.DataFrame) -> str:
     head = (
         "| body | Re | C_La paper | C_La ours | diff | C_D0 paper | C_D0 ours | diff |"
-        " C_ma paper | C_ma ours | x_ac ours | x_ref ours | x_ref implied by paper |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+        " C_ma paper | C_ma paper at frame | C_ma ours | x_ref | x_ac ours | x_ac paper |"
+        " x_ac paper at frame | x_ref implied by paper |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
     lines = [
         f"| {r.body} | {r.Re:.0e} | {r.CLa_paper:.3f} | {r.CLa_ours:.3f} | {r.CLa_diff_pct:+.1f}% |"
         f" {r.CD0_paper:.4f} | {r.CD0_ours:.4f} | {r.CD0_diff:+.4f} | {r.Cma_paper:+.3f} |"
-        f" {r.Cma_ours:+.3f} | {r.x_ac_ours:.3f} | {r.x_ref_ours:.3f} |"
+        f" {r.Cma_paper_at_frame:+.3f} | {r.Cma_ours:+.3f} | {r.x_ref_ours:.3f} |"
+        f" {r.x_ac_ours:.3f} | {r.x_ac_paper:.3f} | {r.x_ac_paper_at_frame:.3f} |"
         f" {r.x_ref_paper_implied:.3f} |"
         for r in df.itertuples()
     ]
     note = (
         "\n\nSlopes per radian at the zero-lift angle, beta 0. x positions in reference chords"
-        " behind the leading edge (wings, c) or the nose (fuselage, 0.75 m)."
+        " behind the leading edge (wings, c) or the nose (fuselage, 0.75 m); x_ac = x_ref -"
+        " C_ma / C_La. The fuselage's moments are not transferred (its reference is its centre"
+        " of mass in both models)."
     )
     return head + "\n".join(lines) + note
 

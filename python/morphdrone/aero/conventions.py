@@ -44,6 +44,14 @@ PAPER_SIGN = {"CD": 1.0, "CL": 1.0, "CY": 1.0, "Cl": -1.0, "Cm": 1.0, "Cn": -1.0
 # Air at sea level as in METHOD.md section 5.
 RHO_SEA_LEVEL = 1.225
 MU_SEA_LEVEL = 1.8375e-5
+# How far (in chords) the published wing tables' moment reference lies AHEAD of the point where
+# the published URDFs apply them (the centroid, 0.422 c behind the leading edge). Taken about the
+# centroid, their C_m slopes would put the aerodynamic centre 0.27-0.32 c behind the leading
+# edge, aft of the quarter chord, which thin-wing theory rules out; with the VLM's aerodynamic
+# centre they imply a reference 0.33-0.36 c behind the leading edge, median 0.337 c: 0.085 c
+# ahead of the centroid. Measured by `python -m morphdrone.aero.compare_reference`
+# (docs/aerodynamics.md, "The moment reference").
+PAPER_WING_MOMENT_OFFSET = 0.085
 
 
 def angles(v_rel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -96,9 +104,34 @@ def wrench_from_coefficients(
     return force, moment
 
 
-def from_paper(df):
+def transfer_moments(df, offset: float, aspect_ratio: float):
+    """The moment coefficients of database `df` (our convention, degrees) about a point
+    `offset` chords BEHIND the one they were taken about (x aft, on the chord line): with r the
+    old point minus the new one, r = (offset c, 0, 0) in FRD, M_new = M_old + r x F. Exact point
+    by point. C_m grows by offset * (normal-force coefficient), C_n by (offset / AR) * (body-axis
+    side-force coefficient); C_l is unchanged (r has no y or z component). `aspect_ratio` = b / c
+    of the body's reference lengths."""
+    out = df.copy()
+    a = np.radians(out["alpha"].to_numpy(dtype=float))
+    b = np.radians(out["beta"].to_numpy(dtype=float))
+    cd, cl, cy = (out[k].to_numpy(dtype=float) for k in ("CD", "CL", "CY"))
+    # body-axis force coefficients F / (q S) = R_w (-C_D, C_Y, -C_L)
+    fy = -cd * np.sin(b) + cy * np.cos(b)
+    fz = -(cd * np.sin(a) * np.cos(b) + cy * np.sin(a) * np.sin(b) + cl * np.cos(a))
+    out["Cm"] = out["Cm"].to_numpy(dtype=float) - offset * fz
+    out["Cn"] = out["Cn"].to_numpy(dtype=float) + offset / aspect_ratio * fy
+    return out
+
+
+def from_paper(df, moment_offset: float = 0.0, aspect_ratio: float | None = None):
     """The paper's table (columns alpha_deg, beta_deg, reynolds, CD, CL, CY, Cl, Cm, Cn in its
-    conventions) as a database in ours (columns alpha, beta, reynolds, CD, ..., Cn; degrees)."""
+    conventions) as a database in ours (columns alpha, beta, reynolds, CD, ..., Cn; degrees).
+
+    `moment_offset` (chords, default 0: the moments as the published code applies them) moves
+    the moment reference that far aft with `transfer_moments`. The published wing tables take
+    their moments about a point PAPER_WING_MOMENT_OFFSET chords ahead of the aero frame where the
+    published URDFs apply them (docs/aerodynamics.md); `moment_offset=PAPER_WING_MOMENT_OFFSET`
+    with the wing's `aspect_ratio` gives the wing's moments about its aero frame."""
     import pandas as pd
 
     out = pd.DataFrame(
@@ -110,4 +143,11 @@ def from_paper(df):
     )
     for k in COEFFICIENTS:
         out[k] = PAPER_SIGN[k] * df[k].to_numpy(dtype=float)
+    if moment_offset != 0.0:
+        if aspect_ratio is None or not aspect_ratio > 0:
+            raise ValueError(
+                f"from_paper: a moment_offset needs the body's aspect ratio b/c > 0, "
+                f"got {aspect_ratio!r}"
+            )
+        out = transfer_moments(out, moment_offset, aspect_ratio)
     return out.sort_values(["alpha", "beta", "reynolds"], ignore_index=True)
