@@ -31,6 +31,7 @@ if(MORPHDRONE_NATIVE)
     message(STATUS "morphdrone: the compiler does not take -march=native; generic build")
   endif()
 endif()
+string(REPLACE ";" " " MORPHDRONE_ARCH_FLAGS_TEXT "${MORPHDRONE_ARCH_FLAGS}")
 
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -92,7 +93,9 @@ target_include_directories(morphdrone_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(morphdrone_core PUBLIC Eigen3::Eigen PRIVATE morphdrone_generated
                       PkgConfig::IPOPT ${LAPACK_LIBRARIES})
-target_compile_options(morphdrone_core PRIVATE -Wall -Wextra INTERFACE ${MORPHDRONE_ARCH_FLAGS})
+# The core's own flags stay private: -march=native does not go to the installed package's users
+# through morphdrone::morphdrone_core (they opt in, morphdroneConfig.cmake.in, docs/install.md).
+target_compile_options(morphdrone_core PRIVATE -Wall -Wextra)
 
 # ---------------------------------------------------------------- Python extension
 if(MORPHDRONE_BUILD_PYTHON)
@@ -100,6 +103,16 @@ if(MORPHDRONE_BUILD_PYTHON)
   find_package(pybind11 CONFIG REQUIRED)
   pybind11_add_module(_core cpp/src/bindings.cpp)
   target_link_libraries(_core PRIVATE morphdrone_core)
+  # what `morphdrone doctor` reports: _core.build_info()
+  if(MORPHDRONE_ARCH_FLAGS)
+    set(MORPHDRONE_BUILD_NATIVE_01 1)
+  else()
+    set(MORPHDRONE_BUILD_NATIVE_01 0)
+  endif()
+  string(REPLACE ";" ", " MORPHDRONE_IPOPT_LIBRARIES_TEXT "${IPOPT_LINK_LIBRARIES}")
+  string(REPLACE ";" ", " MORPHDRONE_LAPACK_LIBRARIES_TEXT "${LAPACK_LIBRARIES}")
+  configure_file(cmake/build_info.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/build_info/morphdrone_build_info.hpp)
+  target_include_directories(_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/build_info)
   if(SKBUILD)
     install(TARGETS _core LIBRARY DESTINATION morphdrone)
   endif()
