@@ -1,9 +1,11 @@
-"""Benchmark of `morphdrone aero build` for all bodies (fuselage + 9 wings, METHOD.md grids).
+"""Benchmark of `morphdrone aero build` for all bodies (the fuselage and the 9 wings, on the
+build's own grids of angles and Reynolds numbers).
 
     PYTHONPATH=python python bench/bench_aero_build.py [--repeat 3]
 
-prints the median wall time of the whole build and per phase (VLM quadratic forms, grid
-evaluation with NeuralFoil, CSV writing)."""
+After one warm-up build (imports, NeuralFoil's weights, airfoil coordinates), prints the median
+over --repeat builds [3] of the whole build's wall time and of each phase (VLM quadratic forms,
+grid evaluation with NeuralFoil, CSV writing), into a temporary folder."""
 
 from __future__ import annotations
 
@@ -45,8 +47,8 @@ def one_build(out: Path) -> dict[str, float]:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--repeat", type=int, default=3)
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3, help="timed builds (default: 3)")
     args = ap.parse_args()
     runs = []
     with tempfile.TemporaryDirectory() as tmp:

@@ -1,4 +1,4 @@
-"""Benchmark of the co-design search (issue #7). Four parts, each printing medians:
+"""Benchmark of the co-design search. Five parts, each printing medians:
 
   throughput  a short real search (2 local workers): trajectory optimisations (TOs) and design
               evaluations per hour, median TO wall time, and the projected time of the paper
@@ -12,9 +12,9 @@
 
     PYTHONPATH=python python bench/bench_codesign.py                       # all, a few minutes
     PYTHONPATH=python python bench/bench_codesign.py --part warm --pairs 6
-    PYTHONPATH=python python bench/bench_codesign.py --part throughput \
+    PYTHONPATH=python python bench/bench_codesign.py --part throughput \\
         --scenario slalom:v=10,pitch=0
-    PYTHONPATH=python python bench/bench_codesign.py --part preset --preset-generations 3 \
+    PYTHONPATH=python python bench/bench_codesign.py --part preset --preset-generations 3 \\
         --set precheck=true
 
 The default scenario is one of the five co-design slaloms and the solver options are the presets'
@@ -52,6 +52,10 @@ from morphdrone.sweep import Task, run_sweep
 
 PAPER_TOS = 32000  # paper VI.A: ~6400 designs x 5 scenarios per run
 SPACE: dict = {}  # the paper's design space (random designs, as early in a search)
+
+
+class HelpFormatter(argparse.RawTextHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
+    """The docstring as written, and every option's default."""
 
 
 def med(xs: list[float]) -> float:
@@ -276,7 +280,7 @@ def part_overhead(args: argparse.Namespace, tmp: Path) -> None:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
     ap.add_argument("--part", choices=("all", "throughput", "warm", "dask", "overhead", "preset"),
                     default="all", help="all = every part but preset (hours)")  # fmt: skip
     ap.add_argument("--preset", default="paper", help="preset of --part preset")
@@ -286,9 +290,9 @@ def main() -> None:
                     help="run-file override for --part preset, e.g. precheck=true or "
                          "'solver={max_iterations: 300}' (repeatable)")  # fmt: skip
     ap.add_argument("--out", help="run folder of --part preset (default: a temporary one)")
-    ap.add_argument("--scenario", default="slalom:v=10,pitch=0")
-    ap.add_argument("--population", type=int, default=4)
-    ap.add_argument("--generations", type=int, default=1)
+    ap.add_argument("--scenario", default="slalom:v=10,pitch=0", help="the mission of every TO")
+    ap.add_argument("--population", type=int, default=4, help="of the throughput search")
+    ap.add_argument("--generations", type=int, default=1, help="of the throughput search")
     ap.add_argument("--pairs", type=int, default=4, help="warm-start pairs")
     ap.add_argument(
         "--parents",
@@ -308,7 +312,7 @@ def main() -> None:
         action="store_true",
         help="one attempt per solve (the quick preset); default: the solver's retry",
     )
-    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--seed", type=int, default=1, help="of the searches and random designs")
     ap.add_argument("--progress", action="store_true", help="show the search's progress bars")
     args = ap.parse_args()
     print(f"bench_codesign: scenario {args.scenario}, max CPU time {args.max_cpu_time:g} s, "

@@ -1,5 +1,6 @@
 """bix3 on the paper's slalom (d = 20 m, r = 4 m, 10 m/s, pitch 0) against the published code's
-7.05 s and 308.2 J (METHOD.md section 7), with the variations that explain the difference:
+7.05 s and 308.2 J (measured on a 2-core machine like ours), with the variations that explain the
+difference:
 
 * ``ours``: the shipped bix3 (our airframe, mass breakdown and aerodynamic model; u_max 6.142 N,
   the catalog unit's measured maximum, as the published run);
@@ -7,7 +8,10 @@
 * ``published aero``: the same drone with the published aerodynamic table instead of ours
   (read from ../shared/reference/aero/fixed_wing_bix3.csv at run time, converted to our
   convention, identified by our fit, with its reference area 0.276 m^2, chord 0.185 m and its
-  reference point); skipped when ../shared is absent.
+  reference point); skipped when that file is absent.
+
+Prints one table row per case, the wall time the median of --repeats solves [1]; --reference DIR
+says where the published data lives [../shared/reference beside the repository].
 
     PYTHONPATH=python python bench/bench_fixed_wing.py [--repeats 1]
 """
@@ -76,8 +80,10 @@ def run(label: str, drone, repeats: int) -> dict:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=1)
-    parser.add_argument("--reference", type=Path, default=DEFAULT_REFERENCE)
+    parser.add_argument("--repeats", type=int, default=1, help="solves per case (default: 1)")
+    parser.add_argument("--reference", type=Path, default=DEFAULT_REFERENCE,
+                        help="folder of the paper's published data (default: "
+                             "../shared/reference beside the repository)")  # fmt: skip
     args = parser.parse_args(argv)
     bix3 = load_fixed_wing_example("bix3")
     d7 = bix3.to_dict()

@@ -1,11 +1,14 @@
 """Benchmark: one evaluation of the optimiser's per-knot function, its sparse Jacobian and its
-Lagrangian Hessian, for each joint count and the fixed wing (bix3; medians of 21 runs of 100
-calls, timed in C++).
+Lagrangian Hessian, for each joint count and the fixed wing (bix3): medians of 21 runs of 100
+calls, timed in C++, at a fixed random point of a fixed design; the last column is the sum of the
+three times 91 (the knots of the paper's slalom). No options.
 
     python bench/bench_knot.py
 """
 
 from __future__ import annotations
+
+import argparse
 
 import numpy as np
 from morphdrone import _core
@@ -48,6 +51,7 @@ def hessian_gauge(rng=None) -> float:
 
 
 def main() -> None:
+    argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args()
     rng = np.random.default_rng(0)
     print("joints/wing | value [us] | Jacobian [us] | Hessian [us] | sum x 91 knots [ms]")
     for n in CHAINS:

@@ -10,7 +10,9 @@ optimiser. Two parts, each printing counts:
           window (codesign.evaluate.mission_speeds) would have judged without a TO
 
     PYTHONPATH=python python bench/bench_precheck.py random --seed 100 --n 100
-    PYTHONPATH=python python bench/bench_precheck.py store runs/paper-s1
+    PYTHONPATH=python python bench/bench_precheck.py store RUN_DIR
+
+Options: --seed [100], --n [100] and --fly-accepted (part random), --workers [2].
 """
 
 from __future__ import annotations
@@ -34,6 +36,10 @@ from morphdrone.trim import flight_envelope
 from run_folder import open_run
 
 NOMINAL = "slalom:v=10,pitch=0"
+
+
+class HelpFormatter(argparse.RawTextHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
+    """The docstring as written, and every option's default."""
 
 
 def random_design(seed: int):
@@ -110,13 +116,14 @@ def part_store(args: argparse.Namespace) -> None:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
     ap.add_argument("part", choices=("random", "store"))
     ap.add_argument("run_dir", nargs="?", help="co-design run folder (part store)")
-    ap.add_argument("--seed", type=int, default=100)
-    ap.add_argument("--n", type=int, default=100)
-    ap.add_argument("--fly-accepted", action="store_true")
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=100, help="first seed of the random designs")
+    ap.add_argument("--n", type=int, default=100, help="how many random designs")
+    ap.add_argument("--fly-accepted", action="store_true",
+                    help="part random: fly the designs the precheck accepts too")  # fmt: skip
+    ap.add_argument("--workers", type=int, default=2, help="processes")
     args = ap.parse_args()
     if args.part == "store" and not args.run_dir:
         sys.exit("bench_precheck store: give the run folder")

@@ -13,8 +13,8 @@ A run that was stopped for a while (`kill -STOP`, to measure something else on t
 told so with `--paused START/END` (ISO times, as many as needed): the pause is taken out of the
 wall time of the generations and of the solves it overlapped.
 
-    python bench/run_generations.py /work/runs/paper_s7 --generations 100
-    python bench/run_generations.py /work/runs/paper_s9 --paused 2026-12-14T10:37:48/10:41:09
+    python bench/run_generations.py RUN_DIR --generations 100
+    python bench/run_generations.py RUN_DIR --paused 2030-01-02T10:37:48/10:41:09
 """
 
 from __future__ import annotations

@@ -1,7 +1,9 @@
 // Factorisation and solve times of Eigen's SimplicialLDLT and our SupernodalLdl on one matrix
-// (the lower triangle, Matrix Market, as LdlSolver writes it with MORPHDRONE_DUMP_KKT=prefix):
+// (the lower triangle, Matrix Market, as a solve with SolveOptions::ldl_dump_kkt = PREFIX
+// writes it to PREFIX.mtx, e.g. `bench/bench_slalom.py --designs opt4 --repeats 1 --options
+// '{"solve.ldl_dump_kkt": "kkt_opt4"}'`):
 //
-//   bench_ldl prefix.mtx [repeats] [relaxation: always small small_zeros medium medium_zeros
+//   bench_ldl PREFIX.mtx [repeats] [relaxation: always small small_zeros medium medium_zeros
 //                                   large_zeros]
 //
 // The two are timed alternately so that load from other jobs hits both alike.
@@ -10,6 +12,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -59,9 +62,22 @@ double milliseconds(F&& f) {
 
 }  // namespace
 
+constexpr const char* kUsage =
+    "usage: %s MATRIX.mtx [REPEATS] [ALWAYS SMALL SMALL_ZEROS MEDIUM MEDIUM_ZEROS LARGE_ZEROS]\n"
+    "\n"
+    "Times the analysis, factorisation and solve of Eigen's SimplicialLDLT and our SupernodalLdl\n"
+    "on MATRIX.mtx (the lower triangle of a KKT matrix in Matrix Market format, as a solve with\n"
+    "SolveOptions.ldl_dump_kkt = PREFIX writes it), alternately, and prints the medians over\n"
+    "REPEATS factorisations (default 21), the factor's size, the inertia and the residuals.\n"
+    "The six numbers replace the supernodal relaxation bounds (default 1 4 0.5 16 0.1 0.05).\n";
+
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: %s matrix.mtx [repeats] [6 relaxation parameters]\n", argv[0]);
+  if (argc >= 2 && (std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0)) {
+    std::printf(kUsage, argv[0]);
+    return 0;
+  }
+  if (argc < 2 || (argc > 3 && argc != 9)) {
+    std::fprintf(stderr, kUsage, argv[0]);
     return 2;
   }
   Eigen::SparseMatrix<double> lower;
