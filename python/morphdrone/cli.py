@@ -1,16 +1,319 @@
-"""The `morphdrone` command: results on stdout, logs on stderr; exit 0 on success, 1 when a solve
-did not succeed, 2 for bad input."""
+"""The `morphdrone` command. Results go to stdout, logs to stderr. Exit codes (docs/cli.md): 0
+success; 1 the command ran but some solves failed (the count is on stderr); 2 bad input (the
+message names it); 130 interrupted."""
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
+import re
+import shutil
 import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
-from . import __version__
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+LINEAR_SOLVERS = ("auto", "ldl", "mumps", "ma27", "ma57", "ma77", "ma86", "ma97", "pardiso")
+NO_AERO = "none"  # --wing-aero none / --fuselage-aero none: fly that body without aerodynamics
 
-EXIT_FAILED, EXIT_BAD_INPUT = 1, 2
+
+class HelpFormatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
+    """Every option's help ends with its default, except where the text already says it or there
+    is none to say (None, False: the help then says what happens without the option)."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        if "default" in text or action.default in (None, False, [], argparse.SUPPRESS):
+            return text
+        if not action.option_strings:
+            return text
+        return text + " (default: %(default)s)"
+
+
+# ---- solver flags: the same on fly, validate and codesign ---------------------------------------
+
+# dest of the flag -> SolveOptions field
+_SOLVER_FIELDS = {
+    "max_iterations": "max_iterations",
+    "max_cpu_time": "max_cpu_time",
+    "time_step_max": "time_step_max",
+    "linear_solver": "linear_solver",
+    "joint_acceleration_weight": "joint_acceleration_weight",
+    "max_restoration_iterations": "max_restoration_iterations",
+    "retry": "retry",
+    "tolerance": "tolerance",
+    "acceptable_tolerance": "acceptable_tolerance",
+    "acceptable_is_success": "acceptable_is_success",
+    "psi": "controller_weight",
+    "print_level": "print_level",
+}
+
+
+def add_solver_flags(parser: argparse.ArgumentParser, *, defaults: str = "solver",
+                     psi: bool = True, print_level: bool = False) -> None:  # fmt: skip
+    """The trajectory optimiser's flags. Every flag defaults to None, "not given":
+    `solver_settings` then takes SolveOptions' default (defaults="solver", shown in --help) or
+    leaves the field to a run file (defaults="run file", codesign)."""
+    from .solver import SolveOptions
+
+    base = SolveOptions()
+    PAPER_TIME_STEP = "0.1, the paper's"  # noqa: N806
+
+    def default(field: str, shown: Any = None) -> str:
+        if defaults != "solver":
+            return "(default: the run file's)"
+        return f"(default: {getattr(base, field) if shown is None else shown})"
+
+    g = parser.add_argument_group("solver (trajectory optimisation, docs/optimiser.md)")
+    g.add_argument("--max-iterations", type=int, metavar="N",
+                   help=f"Ipopt iterations per attempt {default('max_iterations')}")  # fmt: skip
+    g.add_argument("--max-cpu-time", type=float, metavar="SECONDS",
+                   help=f"CPU seconds per attempt {default('max_cpu_time')}")  # fmt: skip
+    g.add_argument("--time-step-max", type=float, metavar="SECONDS",
+                   help="upper bound of the time steps; with N knots it caps a mission's "
+                        f"duration {default('time_step_max', PAPER_TIME_STEP)}")  # fmt: skip
+    g.add_argument("--linear-solver", choices=LINEAR_SOLVERS, metavar="NAME",
+                   help="linear solver of Ipopt: auto (our LDL^T when built, else MUMPS), ldl, "
+                        f"mumps, or an HSL/Pardiso one your Ipopt has "
+                        f"{default('linear_solver')}")  # fmt: skip
+    g.add_argument("--joint-acceleration-weight", type=float, metavar="W",
+                   help="add W (s_ddot / s_ddot_max)^2 per knot and joint to the cost (0: the "
+                        "paper's cost; the fast presets use 0.01, docs/presets.md) "
+                        f"{default('joint_acceleration_weight')}")  # fmt: skip
+    g.add_argument("--max-restoration-iterations", type=int, metavar="N",
+                   help="end an attempt after N iterations in a row restoring feasibility, 0 "
+                        f"for no limit {default('max_restoration_iterations')}")  # fmt: skip
+    g.add_argument("--retry", action=argparse.BooleanOptionalAction,
+                   help="after a failed attempt, a second one from the initial guess with a "
+                        f"monotone barrier {default('retry', '--retry')}")  # fmt: skip
+    g.add_argument("--tolerance", type=float, metavar="TOL",
+                   help=f"Ipopt's tol, the converged level {default('tolerance')}")  # fmt: skip
+    g.add_argument("--acceptable-tolerance", type=float, metavar="TOL",
+                   help="Ipopt's acceptable_tol (with its other acceptable_* options, set by "
+                        f"--ipopt) {default('acceptable_tolerance')}")  # fmt: skip
+    g.add_argument("--acceptable-is-success", action=argparse.BooleanOptionalAction,
+                   help="count Ipopt's Solved_To_Acceptable_Level as a success "
+                        f"{default('acceptable_is_success', 'no')}")  # fmt: skip
+    g.add_argument("--ipopt", action="append", metavar="NAME=VALUE",
+                   help="an Ipopt option on top of morphdrone's (repeatable), e.g. "
+                        "--ipopt mu_strategy=monotone (default: none)")  # fmt: skip
+    if psi:
+        g.add_argument("--psi", type=float, metavar="PSI",
+                       help="controller weight psi of the cost psi * time + energy (default: "
+                            "each design's own)")  # fmt: skip
+    if print_level:
+        g.add_argument("--print-level", type=int, metavar="0-12",
+                       help=f"Ipopt's print level {default('print_level')}")  # fmt: skip
+
+
+def ipopt_options(entries: list[str] | None) -> dict[str, str]:
+    """`--ipopt NAME=VALUE` entries as SolveOptions.ipopt (names and values are checked by
+    SolveOptions.validate against what Ipopt registered)."""
+    out = {}
+    for entry in entries or []:
+        name, sep, value = entry.partition("=")
+        if not sep or not name.strip() or not value.strip():
+            raise ValueError(f"--ipopt {entry!r}: expected NAME=VALUE, e.g. tol=1e-7")
+        out[name.strip()] = value.strip()
+    return out
+
+
+def solver_settings(args: argparse.Namespace, always: tuple[str, ...] = ()) -> dict[str, Any]:
+    """The SolveOptions fields the solver flags give, as keyword arguments. Fields in `always`
+    are present even when their flag is not given (with SolveOptions' default), so that the
+    stored results of a command keep their keys."""
+    from .solver import SolveOptions
+
+    base = SolveOptions()
+    out: dict[str, Any] = {}
+    for dest, name in _SOLVER_FIELDS.items():
+        value = getattr(args, dest, None)
+        if value is not None:
+            out[name] = value
+        elif name in always:
+            out[name] = getattr(base, name)
+    entries = getattr(args, "ipopt", None)
+    if entries:
+        out["ipopt"] = ipopt_options(entries)
+    return out
+
+
+def solve_options(args: argparse.Namespace, base: dict[str, Any] | None = None):
+    """SolveOptions from `base` (e.g. a run file's solver mapping) and the solver flags on top;
+    checked, so a bad value is a one-line error before anything runs."""
+    from .solver import SolveOptions
+
+    merged = {**(base or {}), **solver_settings(args)}
+    if "ipopt" in (base or {}) and "ipopt" in solver_settings(args):
+        merged["ipopt"] = {**base["ipopt"], **merged["ipopt"]}  # flags add to the run file's
+    options = SolveOptions(**merged)
+    options.validate()
+    return options
+
+
+# ---- aerodynamic model flags ---------------------------------------------------------------------
+
+
+def add_aero_flags(parser: argparse.ArgumentParser) -> None:
+    g = parser.add_argument_group("aerodynamic models (docs/aerodynamics.md)")
+    g.add_argument("--fuselage-aero", metavar="MODEL",
+                   help="fuselage model YAML (from morphdrone aero fit) instead of the design's, "
+                        "or 'none' to fly without fuselage aerodynamics (default: the design's, "
+                        "else the shipped one)")  # fmt: skip
+    g.add_argument("--wing-aero", metavar="MODEL",
+                   help="wing model YAML for both wings instead of the design's, or 'none' to "
+                        "fly without wing aerodynamics (default: the design's, else the shipped "
+                        "one for its aspect ratio; none shipped is an error)")  # fmt: skip
+
+
+def with_aero(design, args: argparse.Namespace):
+    """The design with the aerodynamic model files given on the command line, if any."""
+    import dataclasses
+
+    from .design import AeroModels
+
+    fuselage, wing = getattr(args, "fuselage_aero", None), getattr(args, "wing_aero", None)
+    if fuselage is None and wing is None:
+        return design
+    if getattr(design, "kind", "morphing") == "fixed_wing":
+        raise ValueError("--fuselage-aero/--wing-aero apply to morphing-wing designs only")
+
+    def model(flag: str, text: str | None, current: str | None) -> str | None:
+        if text is None:
+            return current
+        if text == NO_AERO:
+            return NO_AERO
+        if not Path(text).is_file():
+            raise ValueError(
+                f"{flag} {text}: no such model file (make one with morphdrone aero build and "
+                f"morphdrone aero fit, or give 'none' to fly without these aerodynamics)"
+            )
+        return str(Path(text).resolve())
+
+    models = AeroModels(
+        fuselage=model("--fuselage-aero", fuselage, design.aero_models.fuselage),
+        wing=model("--wing-aero", wing, design.aero_models.wing),
+    )
+    return dataclasses.replace(design, aero_models=models)
+
+
+def aero_off(design) -> list[str]:
+    """The bodies a design flies without aerodynamics (its explicit opt-in), else []."""
+    models = getattr(design, "aero_models", None)
+    return list(models.disabled()) if models is not None else []
+
+
+def warn_aero_off(design) -> None:
+    off = aero_off(design)
+    if off:
+        log(f"WARNING: {design.name} flies WITHOUT {' and '.join(off)} aerodynamics "
+            f"(aero_models: none): its results are not physical")  # fmt: skip
+
+
+# ---- output folders: the same rules on every command -----------------------------------------
+
+FOLDER_COMMANDS = ("fly", "validate", "codesign")
+
+
+def folder_kind(out: Path) -> str | None:
+    """What `out` holds: None (missing or empty), "fly", "validate", "codesign", or "other"."""
+    if not out.exists():
+        return None
+    if not out.is_dir():
+        return "other"
+    if not any(out.iterdir()):
+        return None
+    if (out / "run.yaml").is_file():
+        return "codesign"
+    if (out / "results.sqlite").is_file():
+        return "validate"
+    if (
+        (out / "trajectory.npz").is_file()
+        or (out / "summary.json").is_file()
+        and (out / "scenario.yaml").is_file()
+    ):
+        return "fly"
+    return "other"
+
+
+def prepare_output(
+    out: Path,
+    command: str,
+    *,
+    resume: bool,
+    overwrite: bool,
+    mismatch: Callable[[Path], str | None],
+    keep_hint: str = "rerun with that run's settings to continue it",
+) -> bool:
+    """Apply the output-folder rules and say on stderr, in one line, what is done. Returns True
+    to continue (resume) the run in `out`, False for a new run. `mismatch(out)` says why the
+    `command` run in `out` is not this one, or None when it is; `keep_hint` how to continue that
+    run instead. Raises ValueError to refuse."""  # fmt: skip
+    if resume and overwrite:
+        raise ValueError("--resume and --overwrite exclude each other")
+    kind = folder_kind(out)
+    if overwrite and kind is not None:
+        if kind not in FOLDER_COMMANDS:
+            raise ValueError(
+                f"--overwrite {out}: it holds files morphdrone did not write (it is not a fly, "
+                f"validate or codesign folder); remove them yourself or choose another --out"
+            )
+        shutil.rmtree(out)
+        out.mkdir(parents=True)
+        log(f"output: overwriting the {kind} run in {out}")
+        return False
+    if kind is None:
+        if resume:
+            raise ValueError(f"--resume {out}: there is no {command} run to resume there")
+        out.mkdir(parents=True, exist_ok=True)
+        log(f"output: new {command} run in {out}")
+        return False
+    if kind == "other":
+        raise ValueError(
+            f"{out} exists and holds files that are not a morphdrone run; choose another --out "
+            f"(or an empty or missing folder)"
+        )
+    if kind != command:
+        raise ValueError(
+            f"{out} holds a {kind} run, not a {command} run; choose another --out, or replace "
+            f"it with --overwrite"
+        )
+    why = mismatch(out)
+    if why is not None:
+        raise ValueError(
+            f"{out} holds another {command} run ({why}); choose another --out, replace it with "
+            f"--overwrite, or {keep_hint}"
+        )
+    log(f"output: resuming the {command} run in {out} (what is stored is reused)")
+    return True
+
+
+def add_folder_flags(parser: argparse.ArgumentParser, resume_help: str | None = None) -> None:
+    parser.add_argument("--resume", action="store_true",
+                        help=resume_help or "continue the run in --out, which must hold one "
+                        "(without it an existing compatible run is continued too, and said "
+                        "so)")  # fmt: skip
+    parser.add_argument("--overwrite", action="store_true",
+                        help="delete the run in --out first (only a folder morphdrone "
+                             "wrote)")  # fmt: skip
+
+
+def log(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def _digest(data: Any) -> str:
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def _slug(text: str) -> str:
+    return re.sub(r"[^A-Za-z0-9._=-]+", "_", text).strip("_") or "run"
+
+
+# ---- commands ------------------------------------------------------------------------------------
 
 
 def _load_design(text: str):
@@ -29,95 +332,113 @@ def _load_design(text: str):
     return design_from_yaml(path)
 
 
-def _with_aero(design, args):
-    """The design with the aerodynamic model files given on the command line, if any."""
-    import dataclasses
-
-    from .design import AeroModels
-
-    fuselage, wing = args.fuselage_aero, args.wing_aero
-    if fuselage is None and wing is None:
-        return design
-    if getattr(design, "kind", "morphing") == "fixed_wing":
-        raise ValueError("--fuselage-aero/--wing-aero apply to morphing-wing designs only")
-    for flag, text in (("--fuselage-aero", fuselage), ("--wing-aero", wing)):
-        if text is not None and not Path(text).is_file():
-            raise ValueError(f"{flag} {text}: no such model file (make one: morphdrone aero fit)")
-    models = AeroModels(
-        fuselage=str(Path(fuselage).resolve()) if fuselage else design.aero_models.fuselage,
-        wing=str(Path(wing).resolve()) if wing else design.aero_models.wing,
-    )
-    return dataclasses.replace(design, aero_models=models)
+def _checked_design(text: str, args: argparse.Namespace):
+    """The design with the command line's aero models, its model built once so that a missing
+    aerodynamic model is a one-line error before anything is written."""
+    design = with_aero(_load_design(text), args)
+    design.to_description()
+    return design
 
 
-def _add_aero_flags(parser) -> None:
-    parser.add_argument("--fuselage-aero", metavar="MODEL", default=None,
-                        help="fuselage aerodynamic model YAML (from morphdrone aero fit) instead "
-                             "of the design's")  # fmt: skip
-    parser.add_argument("--wing-aero", metavar="MODEL", default=None,
-                        help="wing aerodynamic model YAML for both wings instead of the "
-                             "design's")  # fmt: skip
+def _fly_mismatch(inputs: dict[str, Any]) -> Callable[[Path], str | None]:
+    def mismatch(out: Path) -> str | None:
+        try:
+            stored = json.loads((out / "summary.json").read_text())
+        except (OSError, ValueError):
+            return "no readable summary.json: an interrupted solve"
+        old = stored.get("inputs") if isinstance(stored, dict) else None
+        if not isinstance(old, dict):
+            return "its inputs are not recorded: written by an older morphdrone"
+        differ = [k for k in ("design_id", "scenario_id", "options") if old.get(k) != inputs[k]]
+        if not differ:
+            return None
+        names = {"design_id": "another design", "scenario_id": "another scenario",
+                 "options": "other solver options"}  # fmt: skip
+        return ", ".join(names[k] for k in differ)
 
-
-def _add_joint_acceleration_weight(parser) -> None:
-    parser.add_argument("--joint-acceleration-weight", type=float, default=0.0, metavar="W",
-                        help="add W (s_ddot / s_ddot_max)^2 per knot and joint to the cost (0, the "
-                             "default: the paper's cost; the co-design presets use 0.01, which "
-                             "spares three-joint designs many iterations)")  # fmt: skip
-
-
-def _add_ipopt_flag(parser) -> None:
-    parser.add_argument("--ipopt", action="append", default=[], metavar="NAME=VALUE",
-                        help="an Ipopt option on top of morphdrone's (repeatable), e.g. "
-                             "--ipopt mu_strategy=monotone")  # fmt: skip
-
-
-def _ipopt_options(entries: list[str]) -> dict[str, str]:
-    """`--ipopt NAME=VALUE` entries as SolveOptions.ipopt (names and values are checked by
-    SolveOptions.validate against what Ipopt registered)."""
-    out = {}
-    for entry in entries:
-        name, sep, value = entry.partition("=")
-        if not sep or not name.strip() or not value.strip():
-            raise ValueError(f"--ipopt {entry!r}: expected NAME=VALUE, e.g. tol=1e-7")
-        out[name.strip()] = value.strip()
-    return out
+    return mismatch
 
 
 def _fly(args) -> int:
     from .scenarios import load_scenario
-    from .solver import SolveOptions, solve
+    from .solver import solve
 
-    design = _with_aero(_load_design(args.design), args)
+    design = _checked_design(args.design, args)
     scenario = load_scenario(args.scenario)
-    options = SolveOptions(max_iterations=args.max_iterations, max_cpu_time=args.max_cpu_time,
-                           print_level=args.print_level,
-                           joint_acceleration_weight=args.joint_acceleration_weight,
-                           ipopt=_ipopt_options(args.ipopt))  # fmt: skip
-    print(f"solving {scenario.name} for {design.name} ...", file=sys.stderr)
+    options = solve_options(args)
+    inputs = {"design_id": design.design_id(), "scenario_id": scenario.scenario_id(),
+              "options": options.to_dict()}  # fmt: skip
+    inputs = json.loads(json.dumps(inputs, default=str))  # as it reads back from summary.json
+    out = (
+        Path(args.out)
+        if args.out
+        else Path("results/fly") / _slug(f"{design.name}_{scenario.name}")
+    )
+    resumed = prepare_output(out, "fly", resume=args.resume, overwrite=args.overwrite,
+                             mismatch=_fly_mismatch(inputs))  # fmt: skip
+    if resumed:  # the very same solve is stored: show it
+        summary = json.loads((out / "summary.json").read_text())
+        print(json.dumps(summary, indent=2))
+        return _fly_status(summary)
+    warn_aero_off(design)
+    log(f"solving {scenario.name} for {design.name} ...")
     trajectory = solve(design, scenario, options)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     path = trajectory.save(out / "trajectory.npz")
     # The inputs beside the result, so `morphdrone report` can redraw the drone and the mission.
     design.to_yaml(out / "design.yaml")
     (out / "scenario.yaml").write_text(scenario.to_yaml())
-    summary = {"design": design.name, "scenario": scenario.name, **trajectory.summary(),
-               "trajectory": str(path)}  # fmt: skip
+    summary: dict[str, Any] = {"design": design.name, "scenario": scenario.name,
+                               **trajectory.summary(), "trajectory": str(path)}  # fmt: skip
+    if aero_off(design):
+        summary["aerodynamics_off"] = aero_off(design)
     if not args.no_plots:
         from .reports.plots import write_mission_plots
 
         plots = write_mission_plots(trajectory, scenario, design, out)
         summary["plots"] = {k: str(v) for k, v in plots.items()}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
+    summary["inputs"] = inputs
+    (out / "summary.json").write_text(json.dumps(summary, indent=2))  # last: the run is complete
     print(json.dumps(summary, indent=2))
-    return 0 if trajectory.success else EXIT_FAILED
+    return _fly_status(summary)
+
+
+def _fly_status(summary: dict[str, Any]) -> int:
+    if summary.get("aerodynamics_off"):
+        log(f"WARNING: solved WITHOUT {' and '.join(summary['aerodynamics_off'])} aerodynamics")
+    if summary.get("success"):
+        return EXIT_OK
+    log(f"fly: 1 of 1 solves failed ({summary.get('status')})")
+    return EXIT_FAILED
+
+
+# the solver fields every validate store has keyed its results with (so older stores resume)
+_VALIDATE_KEYS = ("max_iterations", "max_cpu_time", "max_restoration_iterations",
+                  "time_step_max", "joint_acceleration_weight")  # fmt: skip
+
+
+def _validate_mismatch(options) -> Callable[[Path], str | None]:
+    def mismatch(out: Path) -> str | None:
+        from . import validate as v
+        from .store import ResultStore
+        from .sweep import options_hash
+
+        meta = ResultStore(out / v.STORE_NAME).get_meta("validate") or {}
+        if not meta.get("options_hash") or meta["options_hash"] == options_hash(options):
+            return None  # same options (or not recorded): the store computes what is missing
+        old, new = meta.get("options") or {}, options.to_dict()
+        flat_old = {**(old.get("solve") or {}), "task_timeout": old.get("task_timeout")}
+        flat_new = {**new["solve"], "task_timeout": new.get("task_timeout")}
+        differ = sorted(k for k in set(flat_old) | set(flat_new)
+                        if flat_old.get(k) != flat_new.get(k))  # fmt: skip
+        shown = ", ".join(f"{k} {flat_old.get(k)} there, {flat_new.get(k)} now" for k in differ)
+        return f"other solver options: {shown or 'see its results.sqlite'}"
+
+    return mismatch
 
 
 def _validate(args) -> int:
     from . import validate as v
     from .scenarios import load_scenario, validation_sweep
-    from .solver import SolveOptions
 
     if args.workers < 1:
         raise ValueError(f"--workers must be >= 1, got {args.workers}")
@@ -127,44 +448,56 @@ def _validate(args) -> int:
         raise ValueError(f"--limit must be >= 1, got {args.limit}")
     designs = {}
     for text in args.designs:
-        d = _with_aero(_load_design(text), args)
+        d = _checked_design(text, args)
         designs.setdefault(d.design_id(), d)  # the same drone twice is one set of tasks
     names = args.scenarios if args.scenarios else validation_sweep(args.sweep or "paper")
     scenarios = [load_scenario(n) for n in names]  # every name checked before any solve
     if args.limit is not None:
         scenarios = scenarios[: args.limit]
-    solve = {"max_iterations": args.max_iterations, "max_cpu_time": args.max_cpu_time,
-             "max_restoration_iterations": args.max_restoration_iterations,
-             "time_step_max": args.time_step_max,
-             "joint_acceleration_weight": args.joint_acceleration_weight}  # fmt: skip
-    if args.ipopt:  # only when given, so that the stores of earlier runs keep their key
-        solve["ipopt"] = _ipopt_options(args.ipopt)
-    SolveOptions(**solve).validate()  # before the log line: a bad value is a one-line error
+    solve = solver_settings(args, always=_VALIDATE_KEYS)
+    solve_options(args)  # a bad value: a one-line error before the folder is touched
     out = Path(args.out)
+    timeout = args.task_timeout or None
+    key = v.ValidateOptions(solve=dict(solve), task_timeout=timeout)
+    prepare_output(out, "validate", resume=args.resume, overwrite=args.overwrite,
+                   mismatch=_validate_mismatch(key))  # fmt: skip
+    for d in designs.values():
+        warn_aero_off(d)
     where = args.scheduler or f"{args.workers} local processes"
-    v.log(f"validate: {len(designs)} design(s) x {len(scenarios)} scenarios on {where} -> {out}")
+    log(f"validate: {len(designs)} design(s) x {len(scenarios)} scenarios on {where} -> {out}")
     try:
         summary, store, options = v.run_validation(
             list(designs.values()), scenarios, out, workers=args.workers,
             scheduler=args.scheduler, solve=solve, trajectories=not args.no_trajectories,
-            progress=not args.no_progress, task_timeout=args.task_timeout or None,
+            progress=not args.no_progress, task_timeout=timeout,
         )  # fmt: skip
     except KeyboardInterrupt:
-        v.log(f"interrupted: results so far are in {out / v.STORE_NAME}; rerun to resume")
-        return 130
-    v.log(f"validate: {summary.done} solved now, {summary.skipped} already stored, "
-          f"{summary.failed} failed, {summary.errors} errors, {summary.wall_time:.1f} s "
-          f"({summary.backend or 'nothing to do'})")  # fmt: skip
+        log(f"interrupted: results so far are in {out / v.STORE_NAME}; rerun to resume")
+        return EXIT_INTERRUPTED
+    log(f"validate: {summary.done} solved now, {summary.skipped} already stored, "
+        f"{summary.failed} failed, {summary.errors} errors, {summary.wall_time:.1f} s "
+        f"({summary.backend or 'nothing to do'})")  # fmt: skip
     keys = [(i, s.scenario_id()) for i in designs for s in scenarios]
     rows = v.summarize(store, v.options_hash(options), keys)
     boxes = v.write_boxes(rows, out / v.BOXES_NAME)
-    (out / "summary.json").write_text(json.dumps(v.summary_dicts(rows), indent=2))
+    table = v.summary_dicts(rows)
+    for row in table:
+        off = aero_off(designs[row["design_id"]]) if row["design_id"] in designs else []
+        if off:
+            row["aerodynamics_off"] = off
+    (out / "summary.json").write_text(json.dumps(table, indent=2))
     print(v.format_table(rows))
     print(f"box plots: {boxes}")
     print(f"store: {out / v.STORE_NAME}")
-    # Solver failures are data (the paper had ~1/3); only broken tasks (exceptions, dead
-    # workers) make the exit status 1.
-    return EXIT_FAILED if summary.errors else 0
+    for d in designs.values():
+        warn_aero_off(d)
+    tasks = sum(r.tasks for r in rows)
+    failed = tasks - sum(r.succeeded for r in rows)
+    if failed or summary.errors:
+        log(f"validate: {failed} of {tasks} solves failed ({summary.errors} of them with an "
+            f"error); exit status 1")  # fmt: skip
+        return EXIT_FAILED
+    return EXIT_OK
 
 
 def _report(args) -> int:
@@ -173,7 +506,7 @@ def _report(args) -> int:
     path = write_report(args.run_dir, out=args.output, mission=args.mission,
                         design=args.design)  # fmt: skip
     print(path)
-    return 0
+    return EXIT_OK
 
 
 def _list(args) -> int:
@@ -182,7 +515,7 @@ def _list(args) -> int:
 
     print("designs:", " ".join(design_names()))
     print("scenarios:", " ".join(builtin_names()))
-    return 0
+    return EXIT_OK
 
 
 def _trim(args) -> int:
@@ -190,13 +523,14 @@ def _trim(args) -> int:
 
     from .trim import flight_envelope
 
-    design = _with_aero(_load_design(args.design), args)
+    design = _checked_design(args.design, args)
     if args.speeds:
         speeds = args.speeds
         if any(not (np.isfinite(v) and v > 0) for v in speeds):
             raise ValueError(f"--speeds must be numbers > 0 [m/s], got {speeds}")
     else:
         speeds = None
+    warn_aero_off(design)
     env = flight_envelope(design, speeds=speeds)
     print("speed_m_s,trims,pitch_deg,thrust_N,joint_positions_deg,alpha_deg,limiting")
     for t in env.trims:
@@ -205,102 +539,117 @@ def _trim(args) -> int:
         print(f"{t.speed:g},{'yes' if t.feasible else 'no'},{t.pitch:.2f},{t.thrust:.3f},"
               f"{joints},{alpha},{t.limiting}")  # fmt: skip
     if env.feasible:
-        print(f"{design.name}: level flight at {min(env.speeds):g}-{max(env.speeds):g} m/s",
-              file=sys.stderr)  # fmt: skip
+        log(f"{design.name}: level flight at {min(env.speeds):g}-{max(env.speeds):g} m/s")
     else:
-        print(f"{design.name}: {env.reason()}", file=sys.stderr)
-    return 0 if env.feasible else 1
+        log(f"{design.name}: {env.reason()}")
+    return EXIT_OK if env.feasible else EXIT_FAILED
 
 
 def _export_model(args) -> int:
     from .model.export import export_model
 
-    print(export_model(_load_design(args.design), args.output))
-    return 0
+    print(export_model(_checked_design(args.design, argparse.Namespace()), args.output))
+    return EXIT_OK
+
+
+_EPILOG = """exit status: 0 success; 1 ran, but some solves failed (the count is on stderr);
+2 bad input (the message names it); 130 interrupted. See docs/cli.md."""
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from . import doctor
     from .aero import cli as aero_cli
 
-    parser = argparse.ArgumentParser(prog="morphdrone", description=__doc__)
-    parser.add_argument("--version", action="version", version=f"morphdrone {__version__}")
+    parser = argparse.ArgumentParser(prog="morphdrone", description=__doc__, epilog=_EPILOG,
+                                     formatter_class=HelpFormatter)  # fmt: skip
+    parser.add_argument(
+        "--version", action=doctor.VersionAction, help="version, linear solver, BLAS, native code"
+    )
     sub = parser.add_subparsers(dest="command", required=True)
-    fly = sub.add_parser("fly", help="solve one mission for one design")
+
+    fly = sub.add_parser("fly", help="solve one mission for one design", epilog=_EPILOG,
+                         formatter_class=HelpFormatter,
+                         description="Solve one mission for one design: trajectory.npz, the "
+                         "design and scenario YAML, plots and summary.json in --out.")  # fmt: skip
     fly.add_argument("design", help="design YAML, a published-family URDF, or a shipped example")
     fly.add_argument("scenario", help="scenario YAML or built-in name (e.g. slalom:v=10,pitch=0)")
-    fly.add_argument("--out", default="results/fly", help="folder for the trajectory file")
-    fly.add_argument("--max-iterations", type=int, default=500)
-    fly.add_argument("--max-cpu-time", type=float, default=60.0, help="seconds per attempt")
-    fly.add_argument("--print-level", type=int, default=0, help="Ipopt's print level (0-12)")
-    _add_joint_acceleration_weight(fly)
-    _add_ipopt_flag(fly)
+    fly.add_argument("--out", metavar="DIR",
+                     help="run folder (default: results/fly/<design>_<scenario>)")  # fmt: skip
+    add_folder_flags(fly)
     fly.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
-    _add_aero_flags(fly)
+    add_solver_flags(fly, print_level=True)
+    add_aero_flags(fly)
     fly.set_defaults(func=_fly)
-    val = sub.add_parser("validate", help="fly designs across the validation scenarios (a sweep)")
+
+    val = sub.add_parser("validate", epilog=_EPILOG, formatter_class=HelpFormatter,
+                         help="fly designs across the validation scenarios (a sweep)",
+                         description="Fly designs across many scenarios into a result store "
+                         "(results.sqlite), with a table, box plots and summary.json.")  # fmt: skip
     val.add_argument("designs", nargs="+", metavar="DESIGN",
                      help="design YAMLs, published-family URDFs or shipped examples")  # fmt: skip
     group = val.add_mutually_exclusive_group()
-    group.add_argument("--sweep", choices=["paper"], help="scenario grid (default: paper, 972)")
+    group.add_argument("--sweep", choices=["paper"],
+                       help="scenario grid (default: paper, the 972 of the paper)")  # fmt: skip
     group.add_argument("--scenarios", nargs="+", metavar="NAME",
                        help="scenario names or YAML files instead of a grid")  # fmt: skip
-    val.add_argument("--limit", type=int, help="only the first N scenarios (a quick look)")
+    val.add_argument("--limit", type=int, metavar="N",
+                     help="only the first N scenarios, a quick look (default: all)")  # fmt: skip
     val.add_argument("--workers", type=int, default=2, help="local worker processes")
-    val.add_argument(
-        "--scheduler",
-        metavar="ADDRESS",
-        help="Dask scheduler address (tcp://host:8786) instead of local processes",
-    )
-    val.add_argument("--out", default="results/validate", help="run folder (store, figures)")
-    val.add_argument("--max-iterations", type=int, default=500)
-    val.add_argument("--max-cpu-time", type=float, default=60.0, help="seconds per attempt")
-    val.add_argument("--time-step-max", type=float, default=0.1, metavar="SECONDS",
-                     help="upper bound of the time steps (default 0.1 s, the paper's); with N = "
-                          "2d + 30 knots it caps a mission's duration")  # fmt: skip
-    _add_joint_acceleration_weight(val)
-    _add_ipopt_flag(val)
-    val.add_argument("--max-restoration-iterations", type=int, default=0, metavar="N",
-                     help="end an attempt after N iterations in a row restoring feasibility "
-                          "(0: no limit)")  # fmt: skip
-    val.add_argument(
-        "--task-timeout",
-        type=float,
-        default=600.0,
-        metavar="SECONDS",
-        help="kill a solve after this wall time, stored as failed (0: no limit)",
-    )
+    val.add_argument("--scheduler", metavar="ADDRESS",
+                     help="Dask scheduler address (tcp://host:8786) instead of local processes "
+                          "(default: local processes)")  # fmt: skip
+    val.add_argument("--out", default="results/validate", metavar="DIR",
+                     help="run folder (store, figures)")  # fmt: skip
+    add_folder_flags(val)
+    val.add_argument("--task-timeout", type=float, default=600.0, metavar="SECONDS",
+                     help="kill a solve after this wall time, stored as failed; 0 for no "
+                          "limit")  # fmt: skip
     val.add_argument("--no-trajectories", action="store_true",
                      help="store figures only, no trajectory files")  # fmt: skip
     val.add_argument("--no-progress", action="store_true", help="no progress bar")
-    _add_aero_flags(val)
+    add_solver_flags(val)
+    add_aero_flags(val)
     val.set_defaults(func=_validate)
-    rep = sub.add_parser("report", help="write a self-contained HTML report of a run folder")
+
+    rep = sub.add_parser("report", help="write a self-contained HTML report of a run folder",
+                         formatter_class=HelpFormatter, epilog=_EPILOG)  # fmt: skip
     rep.add_argument("run_dir", help="a folder written by `fly` or `validate`")
     rep.add_argument("-o", "--output", help="HTML file (default: RUN_DIR/report.html)")
-    rep.add_argument(
-        "--mission",
-        metavar="SCENARIO",
-        help="scenario name of the mission shown in 3D (validate folders)",
-    )
-    rep.add_argument("--design", help="design name or id of that mission (validate folders)")
+    rep.add_argument("--mission", metavar="SCENARIO",
+                     help="scenario name of the mission shown in 3D, validate folders (default: "
+                          "the first stored success)")  # fmt: skip
+    rep.add_argument("--design",
+                     help="design name or id of that mission, validate folders (default: the "
+                          "first design)")  # fmt: skip
     rep.set_defaults(func=_report)
-    trim = sub.add_parser(
-        "trim",
-        help="steady level flight of a design at each speed (CSV on stdout; exit 1 if none)",
-    )
+
+    trim = sub.add_parser("trim", formatter_class=HelpFormatter, epilog=_EPILOG,
+                          help="steady level flight of a design at each speed (CSV on stdout; "
+                               "exit 1 if none)")  # fmt: skip
     trim.add_argument("design", help="design YAML, a published-family URDF, or a shipped example")
-    trim.add_argument("--speeds", type=float, nargs="+", metavar="M_S",
-                      help="ground speeds [m/s] (default 4 m/s to the limit by 1 m/s)")  # fmt: skip
-    _add_aero_flags(trim)
+    trim.add_argument(
+        "--speeds",
+        type=float,
+        nargs="+",
+        metavar="M_S",
+        help="ground speeds [m/s] (default: 4 m/s to the limit by 1 m/s)",
+    )
+    add_aero_flags(trim)
     trim.set_defaults(func=_trim)
-    exp = sub.add_parser("export-model", help="write a design's model file for the C++ API")
+
+    exp = sub.add_parser("export-model", help="write a design's model file for the C++ API",
+                         formatter_class=HelpFormatter, epilog=_EPILOG)  # fmt: skip
     exp.add_argument("design", help="design YAML, a published-family URDF, or a shipped example")
     exp.add_argument("-o", "--output", required=True, help="model file to write")
     exp.set_defaults(func=_export_model)
-    lst = sub.add_parser("list", help="list the shipped example designs and built-in scenarios")
+
+    lst = sub.add_parser("list", help="list the shipped example designs and built-in scenarios",
+                         formatter_class=HelpFormatter)  # fmt: skip
     lst.set_defaults(func=_list)
     aero_cli.add_parser(sub)
     __import__("morphdrone.codesign.cli").codesign.cli.add_parser(sub)
+    __import__("morphdrone.compare").compare.add_parser(sub)
+    doctor.add_parser(sub)
     return parser
 
 
@@ -320,6 +669,9 @@ def main(argv=None) -> int:
     except (ValueError, FileNotFoundError) as err:
         print(f"error: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

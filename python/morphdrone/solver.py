@@ -1,4 +1,4 @@
-"""Trajectory optimisation of one design through one scenario (paper section V, METHOD.md §4).
+"""Trajectory optimisation of one design through one scenario (paper section V; docs/optimiser.md).
 
 ``solve(design, scenario, options) -> Trajectory`` builds the design's model, turns the scenario and
 the design's limits into the C++ problem, and runs Ipopt there with exact sparse derivatives. The
@@ -226,7 +226,7 @@ class Trajectory:
                 raise ValueError(f"{path}: not a morphdrone trajectory file ({TRAJECTORY_FORMAT})")
             kw = {n: f[n] for n in _ARRAYS}
             for n in _SCALARS:
-                # files of morphdrone before 14 Dec 2026 lack the linear solver's figures
+                # older trajectory files lack the linear solver's figures
                 kw[n] = f[n].item() if n in f else _SCALAR_DEFAULTS[n]
             meta = json.loads(str(f["meta"]))
             diagnosis = str(f["diagnosis"]) if "diagnosis" in f else ""  # older files: none

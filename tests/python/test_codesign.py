@@ -33,6 +33,7 @@ from morphdrone.codesign import (
     pick_index,
     run_codesign,
 )
+from morphdrone.codesign.config import describe_differences, preset_names
 from morphdrone.design import Design, load_example
 from morphdrone.design.design import WING_Y
 from morphdrone.scenarios import codesign_scenarios, load_scenario
@@ -142,26 +143,53 @@ def test_canonical_form():
 
 
 def test_presets():
+    assert preset_names() == ["paper", "paper-fast", "quick"]
+    # paper: the paper's search and the published code's solver settings, no shortcut
     paper = load_preset("paper")
     assert (paper.population, paper.generations, paper.crossover_probability) == (100, 100, 0.9)
+    assert paper.mutation_rate == pytest.approx(1 / 15)
     assert set(paper.scenarios) == {s.name for s in codesign_scenarios()}
-    # screening on the nominal slalom, the level-flight precheck, bounded solves
-    assert paper.screening and paper.precheck and paper.scenarios[0] == "slalom:v=10,pitch=0"
-    bounds = {"max_iterations": 200, "retry": False, "max_restoration_iterations": 30}
-    assert {k: paper.solver[k] for k in bounds} == bounds
-    # an acceptable-level solve counts, as feasible as a converged one (Ipopt's constr_viol_tol)
-    assert paper.solver["acceptable_is_success"] and paper.solve_options().acceptable_is_success
-    assert float(paper.solver["ipopt"]["acceptable_constr_viol_tol"]) == 1e-4
-    # a small cost keeps the joint accelerations off their bounds (docs/optimiser.md)
-    assert paper.solve_options().joint_acceleration_weight == 0.01
+    assert not paper.screening and not paper.precheck and not paper.warm_start
+    assert paper.initial_designs == ()  # a random first generation
+    opts = paper.solve_options()
+    assert opts.joint_acceleration_weight == 0.0  # the paper's cost
+    assert (opts.tolerance, opts.acceptable_tolerance, opts.max_iterations) == (1e-3, 1.0, 1000)
+    assert opts.acceptable_is_success and not opts.retry and opts.max_restoration_iterations == 0
+    assert {k: float(v) for k, v in opts.ipopt.items()} == {
+        "dual_inf_tol": 1000.0, "compl_inf_tol": 1e-2, "constr_viol_tol": 1e-4,
+        "acceptable_iter": 2.0, "acceptable_compl_inf_tol": 1.0}  # fmt: skip
     assert paper.design_space.size > 10**13
     assert paper.design_space.wing["aspect_ratio"] == (2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0)
+    # paper-fast: the same search with the options that buy speed (docs/presets.md)
+    fast = load_preset("paper-fast")
+    assert (fast.population, fast.generations) == (100, 100)
+    assert fast.design_space == paper.design_space and set(fast.scenarios) == set(paper.scenarios)
+    assert fast.screening == "all" and fast.precheck and fast.scenarios[0] == "slalom:v=10,pitch=0"
+    bounds = {"max_iterations": 200, "retry": False, "max_restoration_iterations": 30}
+    assert {k: fast.solver[k] for k in bounds} == bounds
+    # an acceptable-level solve counts, as feasible as a converged one (Ipopt's constr_viol_tol)
+    assert fast.solver["acceptable_is_success"] and fast.solve_options().acceptable_is_success
+    assert float(fast.solver["ipopt"]["acceptable_constr_viol_tol"]) == 1e-4
+    # a small cost keeps the joint accelerations off their bounds (docs/optimiser.md)
+    assert fast.solve_options().joint_acceleration_weight == 0.01
+    # quick: paper-fast made small, with a first generation that holds designs that fly
     quick = load_preset("quick")
     assert quick.population % 4 == 0 and quick.population <= 24 and quick.generations <= 6
-    assert set(quick.scenarios) == set(paper.scenarios) and quick.design_space == paper.design_space
-    # screening on the nominal slalom, and a first generation that holds designs that fly
-    assert quick.screening and quick.precheck and quick.scenarios[0] == "slalom:v=10,pitch=0"
+    assert quick.solver == fast.solver and quick.design_space == fast.design_space
+    assert (quick.screening, quick.precheck) == (fast.screening, fast.precheck)
+    assert quick.scenarios == fast.scenarios
     assert quick.initial_designs == ("twist", "sweep_twist", "dihedral_sweep_twist")
+
+
+def test_old_paper_runs_are_recognised(tmp_path):
+    """A run folder written by the preset once called `paper` (now `paper-fast`) is refused by
+    the new `paper` preset with the keys that differ and a word on the rename."""
+    old = load_preset("paper-fast").replace(name="paper")
+    new = load_preset("paper")
+    text = describe_differences(old, new, limit=50)
+    assert "solver.max_iterations: 200 there, 1000 now" in text
+    assert "then called 'paper', now 'paper-fast'" in text
+    assert "then called" not in describe_differences(new, old)
 
 
 @pytest.mark.parametrize(
@@ -492,14 +520,22 @@ def test_evaluator_errors_stop_the_run_and_are_redone_on_resume(tmp_path, refere
     assert not any(row["extra"].get("error") for row in rows)
 
 
-def test_cli_refuses_to_overwrite_and_checks_resume(tmp_path):
+def test_cli_continues_the_same_run_and_refuses_another(tmp_path):
     cfg = write_config(tmp_path / "cfg.yaml", surrogate_config(generations=1, population=4))
     out = tmp_path / "o"
     run_codesign(RunConfig.from_yaml(cfg), out, workers=1, progress=False)
-    base = [sys.executable, "-m", "morphdrone.cli", "codesign"]
+    base = [sys.executable, "-m", "morphdrone.cli", "codesign", "--no-progress"]
+    # the same run file into its folder: continued (here: nothing left to do), and said so
     r = subprocess.run(base + ["--config", str(cfg), "--out", str(out)], capture_output=True,
                        text=True, env=_env(), timeout=60)  # fmt: skip
-    assert r.returncode == 2 and "--resume" in r.stderr
+    assert r.returncode == 0, r.stderr
+    assert f"output: resuming the codesign run in {out}" in r.stderr
+    # another run file: refused, with what differs and what to do
+    r = subprocess.run(base + ["--config", str(cfg), "--out", str(out), "--seed", "9"],
+                       capture_output=True, text=True, env=_env(), timeout=60)  # fmt: skip
+    assert r.returncode == 2
+    assert "seed: 3 there, 9 now" in r.stderr and f"--resume {out}" in r.stderr, r.stderr
+    assert "--overwrite" in r.stderr
     r = subprocess.run(base + ["--resume", str(out), "--seed", "9"], capture_output=True,
                        text=True, env=_env(), timeout=60)  # fmt: skip
     assert r.returncode == 2 and "--seed" in r.stderr

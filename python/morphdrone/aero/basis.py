@@ -1,4 +1,4 @@
-"""The product basis of the aerodynamic coefficient functions (paper III.C, METHOD.md section 3).
+"""The product basis of the aerodynamic coefficient functions (paper III.C, docs/methodology.md).
 
 Each coefficient C(alpha, beta, Re) = sum_t c_t * phi_t(alpha, beta, Re), with phi_t the products
 of one alpha term, one beta term and one Reynolds term. The term index is
@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-# The published basis (METHOD.md section 3) plus cos(2a): with only {1, cos a} even in alpha, the
+# The published basis (paper III.C) plus cos(2a): with only {1, cos a} even in alpha, the
 # drag of the paper's AR 4.5 and 5.0 wings (fitted there with an extra cos(a^2) term) is out of
 # reach (R^2 0.983 / 0.974); cos(2a) brings it to 0.99999997 and is algebraic in (cos a, sin a).
 ALPHA_TERMS = ("1", "cos(a)", "sin(a)", "sin(2a)", "cos(2a)")

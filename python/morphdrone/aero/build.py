@@ -1,4 +1,4 @@
-"""The project's own aerodynamic databases, computed with AeroSandbox (METHOD.md section 3).
+"""The project's own aerodynamic databases, computed with AeroSandbox (docs/aerodynamics.md).
 
 Per body: the vortex lattice method (VLM) for the inviscid forces and moments, plus NeuralFoil
 section drag at each surface's local Reynolds number.
@@ -13,7 +13,7 @@ section drag at each surface's local Reynolds number.
   Helmbold lift-slope ratio of the surface: the induced angle does not load the section) and the
   Reynolds number of that component and the section chord. The spanwise component adds flat-plate
   friction on both faces.
-* Sideslip beyond about +-60 deg: no analysis holds there (METHOD.md). The database still covers
+* Sideslip beyond about +-60 deg: no analysis holds there (docs/aerodynamics.md). The database still covers
   the paper's wing grid (+-130 deg) with the same linear model, which is what thin-wing theory
   says to first order (lift ~ cos^2 beta, zero at 90 deg). For |beta| > 90 deg the trailing
   edge leads: the inviscid wind-axis coefficients are those of the mirror point 180 - beta
@@ -62,7 +62,7 @@ class Grid:
         return len(self.alpha_deg) * len(self.beta_deg) * len(self.reynolds)
 
 
-# METHOD.md section 3 (paper III.C)
+# The paper's grids (paper III.C)
 WING_GRID = Grid.steps((-10, 10, 2), (-130, 130, 2), (0.8e5, 6.0e5, 0.4e5))
 FUSELAGE_GRID = Grid.steps((-10, 10, 2), (-30, 30, 2), (2e5, 15e5, 1e5))
 
@@ -128,7 +128,7 @@ def wing_geometry(aspect_ratio: float, chord: float = 0.2) -> BodyGeometry:
     )
 
 
-# Fuselage (METHOD.md section 2): a flat box 0.75 m long, 0.10 m wide, NACA0014 profile, with a
+# Fuselage (the paper's VI.A): a flat box 0.75 m long, 0.10 m wide, NACA0014 profile, with a
 # horizontal and a vertical NACA0009 tail. The paper gives no tail dimensions; these are chosen
 # as a sensible small-drone tail and checked against the published fuselage fit (lift slope,
 # C_L and C_m at zero incidence, C_Y_beta and C_n_beta: docs/aerodynamics.md).

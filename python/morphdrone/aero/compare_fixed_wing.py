@@ -1,6 +1,6 @@
 """Our fixed-wing (bix3) aerodynamic model against the published one.
 
-The published model is sampled in ../shared/reference/aero/fixed_wing_bix3.csv (columns
+The published model is sampled in the paper's published data, fixed_wing_bix3.csv (columns
 alpha_deg, beta_deg, airspeed, aileron_deg, rudder_deg, elevator_deg, CD, CL, CY, Cl, Cm, Cn), in
 the published code's convention. As for the paper's tables (docs/aerodynamics.md), their beta is
 minus ours and their C_l, C_n change sign in FRD; their elevator and rudder have our signs

@@ -16,7 +16,7 @@ OUR convention
   `from_paper`). Positive C_l rolls right wing down, C_m pitches nose up, C_n yaws nose right.
 * Reynolds number ``Re = rho |V| c / mu`` with c the body's reference chord.
 
-THE PAPER's tables (flow5 fits, /work/shared/reference/aero, published URDFs)
+THE PAPER's tables (flow5 fits in the paper's published data, published URDFs)
 ---------------------------------------------------------------------------------
 Their aero frames are x backward, y right, z up (flow5's geometry axes; a rotation by pi about
 y from ours) and their V is the wind minus the frame velocity, so in their frame
@@ -41,7 +41,7 @@ ODD_IN_BETA = ("CY", "Cl", "Cn")  # left-right symmetry of every body we model
 EVEN_IN_BETA = ("CD", "CL", "Cm")
 # Sign applied to a paper coefficient, together with beta -> -beta, to get ours.
 PAPER_SIGN = {"CD": 1.0, "CL": 1.0, "CY": 1.0, "Cl": -1.0, "Cm": 1.0, "Cn": -1.0}
-# Air at sea level as in METHOD.md section 5.
+# Air at sea level, as in the paper's scenarios.
 RHO_SEA_LEVEL = 1.225
 MU_SEA_LEVEL = 1.8375e-5
 # How far (in chords) the published wing tables' moment reference lies AHEAD of the point where

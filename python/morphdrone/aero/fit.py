@@ -1,4 +1,4 @@
-"""Identification of the coefficient functions from a database (paper III.C, METHOD.md 3):
+"""Identification of the coefficient functions from a database (paper III.C):
 linear regression on the product basis of `morphdrone.aero.basis` with Lasso, keeping the
 intercept (the constant term), on data mirrored in sideslip. C_Y, C_l, C_n are odd in beta and
 use only the odd-in-beta terms; C_D, C_L, C_m use only the even ones."""

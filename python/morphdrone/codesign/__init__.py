@@ -1,4 +1,4 @@
-"""Co-design: NSGA-II over morphing-wing designs and controller weights (METHOD.md section 6).
+"""Co-design: NSGA-II over morphing-wing designs and controller weights (paper IV, VI.A).
 
     from morphdrone.codesign import load_preset, run_codesign
     result = run_codesign(load_preset("quick"), "runs/quick", workers=2, pick="knee")

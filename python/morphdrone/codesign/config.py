@@ -22,7 +22,9 @@
     evaluator: solver           # or surrogate (closed form, for tests and benchmarks)
     design_space: {...}         # see morphdrone.codesign.space.DesignSpace.from_dict
 
-Presets (`preset_names()`): `paper` (METHOD section 6) and `quick`.
+Presets (`preset_names()`, docs/presets.md): `paper` (the paper's search and solver settings),
+`paper-fast` (the paper's search with the options that buy speed) and `quick` (paper-fast made
+small, the default of `morphdrone codesign`).
 """
 
 from __future__ import annotations
@@ -332,6 +334,39 @@ class RunConfig:
             raise CodesignError(f"run file {path}: {exc}") from None
 
 
+DEFAULT_PRESET = "quick"
+# Presets renamed: a run folder of the old name holds these settings (its run.yaml is complete,
+# so it still resumes with --resume).
+RENAMED_PRESETS = {"paper": "paper-fast"}
+
+
+def describe_differences(old: RunConfig, new: RunConfig, limit: int = 6) -> str:
+    """The keys in which two run files differ, "key: OLD there, NEW now", for error messages."""
+
+    def flat(d: Any, prefix: str = "") -> dict[str, Any]:
+        if not isinstance(d, dict):
+            return {prefix: d}
+        out: dict[str, Any] = {}
+        for k, v in d.items():
+            out.update(flat(v, f"{prefix}.{k}" if prefix else str(k)))
+        return out
+
+    a, b = flat(old.to_dict()), flat(new.to_dict())
+    keys = [k for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)]
+    shown = [f"{k}: {a.get(k)} there, {b.get(k)} now" for k in keys[:limit]]
+    more = f" and {len(keys) - limit} more" if len(keys) > limit else ""
+    text = "; ".join(shown) + more
+    for was, now in RENAMED_PRESETS.items():
+        if old.name == was:
+            try:
+                renamed = load_preset(now).replace(name=was, seed=old.seed)
+            except CodesignError:
+                continue
+            if renamed.config_hash() == old.config_hash():
+                text += f" (it was written by the preset then called {was!r}, now {now!r})"
+    return text
+
+
 def preset_names() -> list[str]:
     root = resources.files("morphdrone.codesign") / "presets"
     return sorted(e.name[:-5] for e in root.iterdir() if e.name.endswith(".yaml"))
@@ -345,7 +380,7 @@ def _preset_dict(name: str, where: str) -> dict[str, Any]:
 
 
 def load_preset(name: str) -> RunConfig:
-    """A shipped run file: 'quick' or 'paper'."""
+    """A shipped run file: 'quick', 'paper-fast' or 'paper' (docs/presets.md)."""
     return RunConfig.from_dict(_preset_dict(name, "preset"), where=f"preset {name}")
 
 

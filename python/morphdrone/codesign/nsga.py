@@ -1,4 +1,4 @@
-"""NSGA-II over designs and controller weights (METHOD.md section 6), resumable and distributed.
+"""NSGA-II over designs and controller weights (paper IV, VI.A), resumable and distributed.
 
     result = run_codesign(load_preset("quick"), "runs/quick", workers=2)
 

@@ -1,4 +1,4 @@
-"""The design space of the co-design and its chromosome (METHOD.md section 6, paper Table I).
+"""The design space of the co-design and its chromosome (paper IV and Table I).
 
 A chromosome is a list of integer gene values, each an index into that gene's list of allowed
 values, so mutation and crossover never leave the grid:

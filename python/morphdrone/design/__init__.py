@@ -1,6 +1,6 @@
 """Engineering description of a morphing-wing drone and its conversion to a multibody model.
 
-`Design` holds the co-design parameters (paper Table I, METHOD.md sections 2 and 6); the catalogs
+`Design` holds the co-design parameters (paper Table I, docs/methodology.md); the catalogs
 hold the components' datasheet figures; `mass` computes mass properties; `Design.to_description()`
 builds the numeric `ModelDescription` and `Design.to_urdf()` the equivalent URDF.
 """

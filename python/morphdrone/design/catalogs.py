@@ -1,4 +1,4 @@
-"""Component catalogs: Dynamixel servomotors and propulsion units (METHOD.md section 2).
+"""Component catalogs: Dynamixel servomotors and propulsion units (docs/design.md).
 
 The YAML files hold the manufacturers' figures only; every model value is derived here:
 
@@ -122,7 +122,7 @@ class PropulsionUnitSpec:
 
     @property
     def thrust_rate_limit(self) -> float:
-        """|u_dot| <= 2 u_max (METHOD.md section 2)."""
+        """|u_dot| <= 2 u_max (docs/methodology.md, section 2)."""
         return 2.0 * self.max_thrust
 
 

@@ -50,7 +50,7 @@ from morphdrone.model.description import (
     Wing,
 )
 
-WING_Y = 0.05  # lateral offset of the wing roots [m], fixed (METHOD section 6)
+WING_Y = 0.05  # lateral offset of the wing roots [m], fixed (as in the paper's search)
 JOINT_KINDS = ("dihedral", "twist", "sweep")
 MAX_JOINTS = 3
 CONTROLLER_WEIGHTS = (1.0, 5.0, 10.0, 20.0, 50.0, 75.0, 100.0)  # the paper's set for psi
@@ -229,7 +229,7 @@ class AeroModels:
 
 @dataclass(frozen=True)
 class Design:
-    """One drone of the morphing-wing family (METHOD.md sections 2 and 6)."""
+    """One drone of the morphing-wing family (docs/methodology.md, sections 2 and 6)."""
 
     wing: WingGeometry
     joints: tuple[JointSpec, ...]  # the same chain on both wings, from the fuselage outwards
@@ -519,13 +519,15 @@ def _zeros_model(reason: str) -> AeroModelCoefficients:
 def missing_wing_model_message(aspect_ratio: float, available: list[float]) -> str:
     """What to do when no shipped wing model has the design's aspect ratio."""
     shipped = ", ".join(f"{a:g}" for a in available) or "none"
+    ar = f"{aspect_ratio:g}"
     return (
-        f"wing.aspect_ratio = {aspect_ratio:g} has no shipped aerodynamic model (shipped aspect "
-        f"ratios: {shipped}). Build one with `morphdrone aero build --body wing --aspect-ratio "
-        f"{aspect_ratio:g} -o DIR` and `morphdrone aero fit DIR/wing_ar{aspect_ratio:.1f}.csv "
-        f"--body wing --aspect-ratio {aspect_ratio:g} -o MODEL.yaml` (docs/aerodynamics.md), then give it as `aero_models: {{wing: MODEL.yaml}}` in the "
-        f"design YAML or `--wing-aero MODEL.yaml`; or choose a shipped aspect ratio. To fly "
-        f"without wing aerodynamics on purpose: `aero_models: {{wing: none}}` or `--wing-aero none`"
+        f"wing.aspect_ratio = {ar} has no shipped aerodynamic model (shipped aspect ratios: "
+        f"{shipped}). Build one with `morphdrone aero build --body wing --aspect-ratio {ar} "
+        f"-o DIR` and `morphdrone aero fit DIR/wing_ar{aspect_ratio:.1f}.csv --body wing "
+        f"--aspect-ratio {ar} -o MODEL.yaml` (docs/aerodynamics.md), then give it as "
+        f"`aero_models: {{wing: MODEL.yaml}}` in the design YAML or `--wing-aero MODEL.yaml`; "
+        f"or choose a shipped aspect ratio. To fly without wing aerodynamics on purpose: "
+        f"`aero_models: {{wing: none}}` or `--wing-aero none`"
     )
 
 

@@ -52,7 +52,7 @@ FRD = np.diag([1.0, -1.0, -1.0])  # FRD axes expressed in the FLU base
 JOINT_AXES = {"aileron": (0.0, -1.0, 0.0), "elevator": (0.0, -1.0, 0.0), "rudder": (0.0, 0.0, -1.0)}
 SERVO_BAY_X = -0.40  # m, elevator and rudder servos in the fuselage
 CONTROL_SURFACE_THICKNESS = 0.006  # m, foam surfaces (their inertia about the hinge)
-ACCELERATION_LIMIT = 8.0  # rad/s^2, as the morphing joints (METHOD.md section 2)
+ACCELERATION_LIMIT = 8.0  # rad/s^2, as the morphing joints
 THRUST_RATE_FACTOR = 2.0
 # Flow probes at the wing tips (bodies 1 and 2): loose bounds, they carry no force.
 PROBE_ALPHA_LIMITS = (-45.0, 45.0)

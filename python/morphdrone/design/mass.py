@@ -1,4 +1,4 @@
-"""Mass properties of the drone's bodies (METHOD.md section 2).
+"""Mass properties of the drone's bodies (docs/methodology.md, section 2).
 
 Frames: the base frame B (nose, x forward, y left, z up) and the wing link frames of
 `morphdrone.design.design` (origin at the wing root point, which is the quarter chord of the root
@@ -16,8 +16,8 @@ import numpy as np
 from morphdrone.design.catalogs import PropulsionUnitSpec, ServomotorSpec
 from morphdrone.model.description import Inertia, Placement
 
-# Fuselage *(impl)*: 0.20 kg structure + 0.35 kg payload, COM 0.344 m behind the nose. The
-# principal inertia is the one of the published URDFs (METHOD rounds it to 2.90e-4, 7.41e-3,
+# Fuselage (the published designs' figures): 0.20 kg structure + 0.35 kg payload, COM 0.344 m behind the nose. The
+# principal inertia is the one of the published URDFs (rounded: 2.90e-4, 7.41e-3,
 # 7.45e-3); its principal axes are the base axes.
 FUSELAGE_MASS = 0.55
 FUSELAGE_COM = (-0.344, 0.0, 0.0)
@@ -43,7 +43,7 @@ class WingSection:
     `naca4_section`).
     """
 
-    density: float = 30.34  # kg/m^3, EPS *(impl)*
+    density: float = 30.34  # kg/m^3, EPS (the published designs' value)
     area: float = 0.06103569495243243  # density * area = 1.8518229848568 kg/m^3 (published)
     centroid: float = 0.17218332  # behind the quarter chord, the published constant
     x2: float = 0.054914394  # chordwise radius of gyration^2 about the centroid

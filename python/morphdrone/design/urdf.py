@@ -9,7 +9,7 @@ massless fixed links: `prop_frame` (thrust along +x), `aero_frame_fuselage`,
 `aero_frame_<side>_wing` (FRD), `collision_nose`, `collision_tail`,
 `collision_<side>_wing_leading_edge`, `collision_<side>_wing_trailing_edge`.
 
-Import (`design_from_urdf`): URDFs like ../shared/reference/designs/opt*.urdf, whose fuselage
+Import (`design_from_urdf`): URDFs like the paper's published opt*.urdf, whose fuselage
 link is FRD (pi about x from the FLU root_link) and whose wing link frames are ours turned by pi
 about their y axis (x aft). See docs/design.md.
 """

@@ -1,4 +1,4 @@
-"""Built-in scenarios of the paper (METHOD section 5), addressed by name.
+"""Built-in scenarios of the paper (docs/methodology.md, section 5), by name.
 
 Names are `family:key=value,...`, e.g. `slalom:v=8,pitch=0` or
 `validation:d=40,gamma=10,r=2,v=10,pitch=0`. Parameters may be given in any order and omitted ones
@@ -49,7 +49,7 @@ class _Family:
 
 def slalom(d: float = 20.0, r: float = 4.0, v: float = 10.0, pitch: float = 0.0) -> Scenario:
     """The co-design slalom (paper VI.A): two cylinders at (d, 0), (2d, 0), ground z >= -2."""
-    n = round(3 * d + 30)  # N = 3d + 30 (impl)
+    n = round(3 * d + 30)  # N = 3d + 30 (the published runs')
     fam = _FAMILIES["slalom"]
     name = fam.canonical_name("slalom", {"d": d, "r": r, "v": v, "pitch": pitch})
     box = np.full(3, float(r))
@@ -86,7 +86,7 @@ def validation(
     d: float = 40.0, gamma: float = 0.0, r: float = 0.0, v: float = 10.0, pitch: float = 0.0
 ) -> Scenario:
     """The parametric validation scenario (paper VI.B, Fig. 7): two legs of length d at +-gamma."""
-    n = round(2 * d + 30)  # N = 2d + 30 (impl); an odd N puts the apex at knot floor(N/2)
+    n = round(2 * d + 30)  # N = 2d + 30 (the published runs'); an odd N puts the apex at knot floor(N/2)
     g = math.radians(gamma)
     c, s = math.cos(g), math.sin(g)
     fam = _FAMILIES["validation"]
@@ -108,7 +108,7 @@ def validation(
             Checkpoint(
                 n,
                 position=Target([2 * d * c, 0.0, 0.0], tolerance=0.1),
-                velocity=Target([10.0, 0.0, 0.0], weight=5.0),  # soft, body frame (impl)
+                velocity=Target([10.0, 0.0, 0.0], weight=5.0),  # soft, body frame (published runs)
                 velocity_frame="body",
             ),
         ),
@@ -186,7 +186,7 @@ CODESIGN_CONDITIONS = ((8.0, 0.0), (10.0, 0.0), (12.0, 0.0), (10.0, 5.0), (10.0,
 
 
 def codesign_scenarios() -> list[Scenario]:
-    """The five co-design scenarios (METHOD section 5): the slalom from (v [m/s], pitch [deg])."""
+    """The five co-design scenarios (paper VI.A): the slalom from (v [m/s], pitch [deg])."""
     return [get_scenario(f"slalom:v={_fmt(v)},pitch={_fmt(p)}") for v, p in CODESIGN_CONDITIONS]
 
 

@@ -597,7 +597,7 @@ class Scenario:
 
     def segments(self) -> list[tuple[int, int]]:
         """(first, last) knot of each segment between consecutive checkpoints, from knot 0.
-        The published runs use one time step per segment (METHOD section 4)."""
+        The solver uses one time step per segment, as the published runs did."""
         knots = [0] + [int(c.knot) for c in self.checkpoints]
         return list(zip(knots[:-1], knots[1:], strict=True))
 
