@@ -13,7 +13,7 @@ section drag at each surface's local Reynolds number.
   Helmbold lift-slope ratio of the surface: the induced angle does not load the section) and the
   Reynolds number of that component and the section chord. The spanwise component adds flat-plate
   friction on both faces.
-* Sideslip beyond about +-60 deg: no analysis holds there (docs/aerodynamics.md). The database still covers
+* Sideslip beyond about +-60 deg: no analysis holds there. The database still covers
   the paper's wing grid (+-130 deg) with the same linear model, which is what thin-wing theory
   says to first order (lift ~ cos^2 beta, zero at 90 deg). For |beta| > 90 deg the trailing
   edge leads: the inviscid wind-axis coefficients are those of the mirror point 180 - beta

@@ -16,7 +16,7 @@ import numpy as np
 from morphdrone.design.catalogs import PropulsionUnitSpec, ServomotorSpec
 from morphdrone.model.description import Inertia, Placement
 
-# Fuselage (the published designs' figures): 0.20 kg structure + 0.35 kg payload, COM 0.344 m behind the nose. The
+# Fuselage: 0.20 kg structure + 0.35 kg payload, COM 0.344 m behind the nose. The
 # principal inertia is the one of the published URDFs (rounded: 2.90e-4, 7.41e-3,
 # 7.45e-3); its principal axes are the base axes.
 FUSELAGE_MASS = 0.55

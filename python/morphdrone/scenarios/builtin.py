@@ -49,7 +49,7 @@ class _Family:
 
 def slalom(d: float = 20.0, r: float = 4.0, v: float = 10.0, pitch: float = 0.0) -> Scenario:
     """The co-design slalom (paper VI.A): two cylinders at (d, 0), (2d, 0), ground z >= -2."""
-    n = round(3 * d + 30)  # N = 3d + 30 (the published runs')
+    n = round(3 * d + 30)  # N = 3d + 30 as published
     fam = _FAMILIES["slalom"]
     name = fam.canonical_name("slalom", {"d": d, "r": r, "v": v, "pitch": pitch})
     box = np.full(3, float(r))
@@ -86,7 +86,7 @@ def validation(
     d: float = 40.0, gamma: float = 0.0, r: float = 0.0, v: float = 10.0, pitch: float = 0.0
 ) -> Scenario:
     """The parametric validation scenario (paper VI.B, Fig. 7): two legs of length d at +-gamma."""
-    n = round(2 * d + 30)  # N = 2d + 30 (the published runs'); an odd N puts the apex at knot floor(N/2)
+    n = round(2 * d + 30)  # N = 2d + 30 as published; an odd N puts the apex at knot floor(N/2)
     g = math.radians(gamma)
     c, s = math.cos(g), math.sin(g)
     fam = _FAMILIES["validation"]
