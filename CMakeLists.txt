@@ -160,6 +160,12 @@ if(MORPHDRONE_BUILD_TESTS)
                    --build-generator ${CMAKE_GENERATOR}
                    --build-options -Dmorphdrone_DIR=${CMAKE_CURRENT_BINARY_DIR}
                    --test-command consumer ${CMAKE_CURRENT_BINARY_DIR}/twist.model)
+  # the same project against the installed package, whose targets carry no -march=native
+  add_test(NAME example_installed_package
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_CURRENT_BINARY_DIR}
+                   -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}
+                   -DMODEL=${CMAKE_CURRENT_BINARY_DIR}/twist.model
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/test_installed_package.cmake)
 endif()
 if(MORPHDRONE_BUILD_BENCHMARKS OR MORPHDRONE_BUILD_TESTS)
   add_subdirectory(bench/cpp)
