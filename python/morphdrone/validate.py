@@ -167,6 +167,9 @@ def _evaluate_here(design: Any, scenario: Any, options: ValidateOptions) -> dict
     }
     if traj.diagnosis:
         res["diagnosis"] = traj.diagnosis
+    models = getattr(design, "aero_models", None)
+    if models is not None and models.disabled():  # flown without some aerodynamics, on purpose
+        res["aerodynamics_off"] = list(models.disabled())
     if options.run_dir:
         rel = trajectory_relpath(design.design_id(), scenario.scenario_id())
         path = Path(options.run_dir) / rel
