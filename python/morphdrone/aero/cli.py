@@ -83,12 +83,17 @@ def _plot(args) -> int:
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
-    aero = subparsers.add_parser("aero", help="aerodynamic databases and models")
+    from morphdrone.cli import HelpFormatter
+
+    aero = subparsers.add_parser("aero", help="aerodynamic databases and models",
+                                 formatter_class=HelpFormatter)  # fmt: skip
     sub = aero.add_subparsers(dest="aero_command", required=True)
 
-    b = sub.add_parser("build", help="compute the databases (AeroSandbox VLM + NeuralFoil)")
+    b = sub.add_parser("build", help="compute the databases (AeroSandbox VLM + NeuralFoil)",
+                       formatter_class=HelpFormatter)  # fmt: skip
     b.add_argument("-o", "--out", type=Path, default=Path("aero_databases"), help="directory")
-    b.add_argument("--body", choices=("all", "fuselage", "wing"), default="all")
+    b.add_argument("--body", choices=("all", "fuselage", "wing"), default="all",
+                   help="which databases")  # fmt: skip
     b.add_argument(
         "--aspect-ratio",
         type=float,
@@ -99,12 +104,16 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     b.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     b.set_defaults(func=_build)
 
-    f = sub.add_parser("fit", help="identify a model from a database CSV (our convention)")
-    f.add_argument("database", type=Path)
+    f = sub.add_parser("fit", help="identify a model from a database CSV (our convention)",
+                       formatter_class=HelpFormatter)  # fmt: skip
+    f.add_argument("database", type=Path, help="database CSV (from morphdrone aero build)")
     f.add_argument("-o", "--output", type=Path, required=True, help="model YAML")
-    f.add_argument("--body", default="custom")
-    f.add_argument("--aspect-ratio", type=float, default=None)
-    f.add_argument("--lasso-alpha", type=float, default=None)
+    f.add_argument("--body", default="custom", help="body name stored in the model")
+    f.add_argument("--aspect-ratio", type=float, default=None,
+                   help="wing aspect ratio stored in the model (default: none)")  # fmt: skip
+    f.add_argument("--lasso-alpha", type=float, default=None,
+                   help="Lasso regularisation weight (default: the fit's own, "
+                        "morphdrone.aero.fit.DEFAULT_LASSO_ALPHA)")  # fmt: skip
     f.add_argument("--no-refit", action="store_true", help="pure Lasso (no least-squares refit)")
     f.add_argument(
         "--convention",
@@ -117,14 +126,18 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "--terms",
         type=Path,
         default=None,
-        help="file with one basis term name per line (a subset of the basis)",
+        help="file with one basis term name per line, a subset of the basis (default: the "
+        "whole basis)",
     )
     f.set_defaults(func=_fit)
 
-    p = sub.add_parser("plot", help="fitted surfaces against data points")
-    p.add_argument("model", type=Path)
-    p.add_argument("--data", type=Path, default=None, help="database CSV to overlay")
-    p.add_argument("--reynolds", type=float, default=None)
+    p = sub.add_parser("plot", help="fitted surfaces against data points",
+                       formatter_class=HelpFormatter)  # fmt: skip
+    p.add_argument("model", type=Path, help="model YAML")
+    p.add_argument("--data", type=Path, default=None,
+                   help="database CSV to overlay (default: none)")  # fmt: skip
+    p.add_argument("--reynolds", type=float, default=None,
+                   help="Reynolds number of the surfaces (default: the model's reference)")
     p.add_argument("-o", "--output", type=Path, required=True, help="figure (PNG)")
     p.set_defaults(func=_plot)
     return aero
