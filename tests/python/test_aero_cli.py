@@ -81,3 +81,27 @@ def test_fit_the_papers_table_and_fly_with_it(tmp_path, reference_dir, capsys):
     assert morphdrone(["fly", "twist", "slalom", "--wing-aero", str(tmp_path / "no.yaml")]) == 2
     assert morphdrone(["fly", "bix3", "slalom", "--wing-aero", str(wing)]) == 2
     assert "morphing-wing designs only" in capsys.readouterr().err
+
+
+def test_fit_the_papers_table_with_its_moments_at_the_frame(tmp_path, reference_dir, capsys):
+    """--moment-offset moves the paper's wing moments aft; it needs the aspect ratio and the
+    paper's convention, and raises the wing's C_m slope by about offset x C_L_alpha."""
+    from morphdrone.aero.compare_reference import figures
+
+    csv = reference_dir / "aero" / "wing_naca0009_ar4.5.csv"
+    args = ["aero", "fit", str(csv), "--convention", "paper", "--body", "wing"]
+    assert main([*args, "--moment-offset", "0.085", "-o", str(tmp_path / "x.yaml")]) == 2
+    assert "aspect ratio" in capsys.readouterr().err
+    plain, moved = tmp_path / "plain.yaml", tmp_path / "moved.yaml"
+    assert main([*args, "--aspect-ratio", "4.5", "-o", str(plain)]) == 0
+    assert main([*args, "--aspect-ratio", "4.5", "--moment-offset", "0.085", "-o", str(moved)]) == 0
+    f0, f1 = figures(load_model(plain), 2e5), figures(load_model(moved), 2e5)
+    assert abs((f1.moment_slope - f0.moment_slope) - 0.085 * f0.lift_slope) < 0.02
+    ours = tmp_path / "ours.csv"
+    row = {"alpha": 0.0, "beta": 0.0, "reynolds": 2e5, "CD": 0.01}
+    row.update({k: 0.0 for k in ("CL", "CY", "Cl", "Cm", "Cn")})
+    pd.DataFrame([row]).to_csv(ours, index=False)
+    assert (
+        main(["aero", "fit", str(ours), "--moment-offset", "0.1", "-o", str(tmp_path / "o.yaml")])
+        == 2
+    )

@@ -51,7 +51,13 @@ def _fit(args) -> int:
                     f"{args.database}: --convention paper needs columns alpha_deg, beta_deg, "
                     f"reynolds, CD, CL, CY, Cl, Cm, Cn; missing {', '.join(sorted(missing))}"
                 )
-            database = from_paper(pd.read_csv(args.database))
+            database = from_paper(
+                pd.read_csv(args.database),
+                moment_offset=args.moment_offset,
+                aspect_ratio=args.aspect_ratio,
+            )
+        elif args.moment_offset != 0.0:
+            raise ValueError("--moment-offset applies to --convention paper only")
         model = fit_database(
             database,
             body=args.body,
@@ -121,6 +127,15 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         default="ours",
         help="axes and signs of the CSV: ours (FRD, alpha/beta columns) or the paper's published "
         "tables (alpha_deg/beta_deg columns, converted by morphdrone.aero.conventions.from_paper)",
+    )
+    f.add_argument(
+        "--moment-offset",
+        type=float,
+        default=0.0,
+        metavar="CHORDS",
+        help="with --convention paper: move the moment reference this many chords aft (needs "
+        "--aspect-ratio); 0.085 puts the paper's wing moments at the wing's centroid, where its "
+        "aero frame is (default 0: the moments as the published code applies them)",
     )
     f.add_argument(
         "--terms",
