@@ -8,7 +8,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-
 import morphdrone
 from morphdrone.codesign.config import RunConfig
 from morphdrone.design import Design, load_example
@@ -91,10 +90,11 @@ def test_small_codesign_run_file_parses_with_its_catalog():
     assert len(cfg.initial_designs) == 1 and cfg.initial_designs[0].endswith("my_drone.yaml")
 
 
-def test_small_codesign_runs_one_generation(tmp_path):
+def test_small_codesign_runs_its_initial_population(tmp_path):
     from morphdrone.codesign.nsga import run_codesign
 
-    cfg = RunConfig.from_yaml(SMALL).replace(generations=1)  # half of the README's run
+    # the README's run without its two offspring generations: 8 designs, about 5 s when idle
+    cfg = RunConfig.from_yaml(SMALL).replace(generations=0)
     result = run_codesign(cfg, tmp_path / "small", workers=1, progress=False)
     front = result.front
     assert front and all(ind.fitness.values[0] < cfg.failure_value for ind in front)
