@@ -103,6 +103,11 @@ def add_solver_flags(parser: argparse.ArgumentParser, *, defaults: str = "solver
         g.add_argument("--psi", type=float, metavar="PSI",
                        help="controller weight psi of the cost psi * time + energy (default: "
                             "each design's own)")  # fmt: skip
+    if defaults == "solver":
+        g.add_argument("--solver-preset", metavar="PRESET",
+                       help="start from the solver settings of a co-design preset (paper, "
+                            "paper-fast, quick; docs/presets.md), the flags above on top "
+                            "(default: morphdrone's own, as shown)")  # fmt: skip
     if print_level:
         g.add_argument("--print-level", type=int, metavar="0-12",
                        help=f"Ipopt's print level {default('print_level')}")  # fmt: skip
@@ -128,15 +133,24 @@ def solver_settings(args: argparse.Namespace, always: tuple[str, ...] = ()) -> d
 
     base = SolveOptions()
     out: dict[str, Any] = {}
+    preset = getattr(args, "solver_preset", None)
+    if preset is not None:
+        from .codesign.config import load_preset, preset_names
+
+        if preset not in preset_names():
+            raise ValueError(
+                f"--solver-preset {preset!r} is unknown (known: {', '.join(preset_names())})"
+            )
+        out.update(load_preset(preset).solver)
     for dest, name in _SOLVER_FIELDS.items():
         value = getattr(args, dest, None)
         if value is not None:
             out[name] = value
-        elif name in always:
+        elif name in always and name not in out:
             out[name] = getattr(base, name)
     entries = getattr(args, "ipopt", None)
     if entries:
-        out["ipopt"] = ipopt_options(entries)
+        out["ipopt"] = {**out.get("ipopt", {}), **ipopt_options(entries)}
     return out
 
 
@@ -145,9 +159,10 @@ def solve_options(args: argparse.Namespace, base: dict[str, Any] | None = None):
     checked, so a bad value is a one-line error before anything runs."""
     from .solver import SolveOptions
 
-    merged = {**(base or {}), **solver_settings(args)}
-    if "ipopt" in (base or {}) and "ipopt" in solver_settings(args):
-        merged["ipopt"] = {**base["ipopt"], **merged["ipopt"]}  # flags add to the run file's
+    given = solver_settings(args)
+    merged = {**(base or {}), **given}
+    if "ipopt" in (base or {}) and "ipopt" in given:
+        merged["ipopt"] = {**base["ipopt"], **given["ipopt"]}  # flags add to the run file's
     options = SolveOptions(**merged)
     options.validate()
     return options

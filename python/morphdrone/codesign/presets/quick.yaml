@@ -44,7 +44,7 @@ solver:
           acceptable_compl_inf_tol: 1.0e-3}
 # Children are solved cold, from our initial guess, not from a parent's trajectory: replayed on
 # 60 warm-started solves of an earlier paper-fast run, cold took 131 s against 163 s with the
-# same 45 successes (bench/bench_warm_start.py), and the paper-fast preset's generations 4-7 took
+# same 45 successes (bench/bench_replay.py --mode warm-start), and the paper-fast preset's generations 4-7 took
 # 27 % less (docs/codesign.md). A design's result then no longer depends on its parents.
 warm_start: false
 # The scenarios are flown one after the other over the generation's new designs; a design that
