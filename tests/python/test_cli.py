@@ -229,3 +229,19 @@ def test_the_solver_flags_are_shared():
         flags = {s for a in sub[command]._actions for s in a.option_strings}
         assert {"--wing-aero", "--fuselage-aero"} <= flags
     assert "--psi" in {s for a in sub["fly"]._actions for s in a.option_strings}
+
+
+def test_solver_preset_and_flags_on_top():
+    from morphdrone.cli import solve_options, solver_settings
+
+    argv = ["fly", DESIGN, MISSION, "--solver-preset", "paper-fast", "--max-iterations", "50",
+            "--ipopt", "mu_init=0.01"]  # fmt: skip
+    args = build_parser().parse_args(argv)
+    got = solver_settings(args)
+    assert got["max_iterations"] == 50 and got["joint_acceleration_weight"] == 0.01
+    assert got["ipopt"]["mu_init"] == "0.01" and got["ipopt"]["acceptable_iter"] == 5
+    assert solve_options(args).acceptable_is_success
+    paper = solve_options(build_parser().parse_args(["fly", DESIGN, MISSION,
+                                                     "--solver-preset", "paper"]))  # fmt: skip
+    assert (paper.tolerance, paper.max_iterations, paper.retry) == (1e-3, 1000, False)
+    assert main(["fly", DESIGN, MISSION, "--solver-preset", "fastest"]) == 2
