@@ -211,6 +211,67 @@ def _pick_mission(results: list[dict[str, Any]], names: dict[str, str], mission:
     return (ok or candidates or [None])[0]
 
 
+def _compare_section(store: Any, meta: dict[str, Any]) -> str:
+    """The designs against the baseline, mission by mission (a `morphdrone compare` folder)."""
+    from .. import compare as c
+
+    rows = c.pair_rows(store, meta)
+    published = meta.get("published") and any(r.published_energy_change is not None
+                                               for r in rows)  # fmt: skip
+
+    def pct(x: float | None) -> str:
+        return _fmt(None if x is None else x * 100, "+.1f") + (
+            "%" if x is not None and math.isfinite(x) else ""
+        )
+
+    def change(r: Any, key: str) -> str:
+        return (f"{pct(getattr(r, f'{key}_change_median'))} ({pct(getattr(r, f'{key}_change_q25'))}"
+                f" .. {pct(getattr(r, f'{key}_change_q75'))})")  # fmt: skip
+
+    header = [
+        "design",
+        "solved",
+        "baseline solved",
+        "paired",
+        "energy change, median (quartiles)",
+        "less energy in",
+        "time change, median (quartiles)",
+        "less time in",
+    ]
+    if published:
+        header += ["paper: energy", "paper: time"]
+    table_rows = []
+    for r in rows:
+        cells = [_esc(r.design), f"{r.solved}/{r.missions}", f"{r.baseline_solved}/{r.missions}",
+                 r.paired, change(r, "energy"), _fmt(r.energy_less_share, ".0%"),
+                 change(r, "time"), _fmt(r.time_less_share, ".0%")]  # fmt: skip
+        if published:
+            cells += [_fmt(r.published_energy_change, "+.0f") + "%",
+                      _fmt(r.published_time_change, "+.0f") + "%"]  # fmt: skip
+        table_rows.append(cells)
+    aero = ", ".join(f"{_esc(d['name'])}: {_esc(d['aerodynamics']['source'])}"
+                     for d in meta["designs"])  # fmt: skip
+    note = (f"Each design against {_esc(meta['baseline']['name'])} on the missions both solved "
+            f"(changes: design / baseline - 1). Aerodynamics: {aero}.")  # fmt: skip
+    if published:
+        note += (
+            " Paper: medians of the published runs over its 972 missions; its text: "
+            f"{_esc(c.PAPER_TEXT)}."
+        )
+    out = [
+        f"<h2 id='compare'>Against the baseline</h2><p class='note'>{note}</p>",
+        _table(header, table_rows),
+    ]
+    if rows:
+        with tempfile.TemporaryDirectory(prefix="morphdrone-report-") as tmp:
+            fig = c.write_figure(rows, Path(tmp) / c.FIGURE_NAME)
+            out.append(
+                "<h3>Energy and time over d, each design beside the baseline (paper "
+                "Fig. 8)</h3>" + _img(fig, "compare_boxes")
+            )
+    return "".join(out)
+
+
 def _validate_report(run: Path, mission: str | None, design: str | None) -> tuple[str, str, str]:
     from .. import validate as v
     from ..scenarios import Scenario, load_scenario
@@ -240,6 +301,9 @@ def _validate_report(run: Path, mission: str | None, design: str | None) -> tupl
         with tempfile.TemporaryDirectory(prefix="morphdrone-report-") as tmp:
             boxes = v.write_boxes(rows, Path(tmp) / v.BOXES_NAME)
             parts.append("<h2>Energy and time over d (paper Fig. 8)</h2>" + _img(boxes, "boxes"))
+    compare_meta = store.get_meta("compare")
+    if compare_meta:
+        parts.append(_compare_section(store, compare_meta))
     parts.append(_param_table(results, names))
     parts.append(_status_table(results, names))
     fig_json = ""

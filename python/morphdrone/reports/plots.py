@@ -338,3 +338,49 @@ def plot_validation_boxes(groups: Mapping[str, Mapping[str, Sequence[float]]],
     axes[1].set_title("time normalised by d", fontsize=10)
     fig.suptitle("validation: successful solves / scenarios per design", fontsize=9)
     return _save(fig, Path(path), dpi)
+
+
+BASELINE_COLOR = "#7f7f7f"
+DESIGN_COLOR = "#1f77b4"
+
+
+def plot_paired_boxes(pairs: Sequence[Mapping[str, Any]], path: str | Path,
+                      dpi: int = 110) -> Path:  # fmt: skip
+    """Box plots of energy/d [J/m] and time/d [s/m], each design beside the baseline on the
+    missions both solved (the paper's Fig. 8 as `morphdrone compare` draws it).
+
+    pairs: one mapping per design with `label`, `baseline` (the baseline's label) and the lists
+    `energy_per_d`, `baseline_energy_per_d`, `time_per_d`, `baseline_time_per_d` (equal lengths,
+    one entry per paired mission). A design with no paired mission keeps its place, empty.
+    """
+    n = len(pairs)
+    fig, axes = plt.subplots(1, 2, figsize=(max(6.5, 1.9 * n + 3), 4.4))
+    for ax, key, ylabel in ((axes[0], "energy_per_d", "energy / d [J/m]"),
+                            (axes[1], "time_per_d", "time / d [s/m]")):  # fmt: skip
+        data, positions, colors = [], [], []
+        for i, p in enumerate(pairs):
+            for off, k, color in ((-0.2, key, DESIGN_COLOR),
+                                  (0.2, f"baseline_{key}", BASELINE_COLOR)):  # fmt: skip
+                v = np.asarray(p[k], dtype=float)
+                data.append(v if v.size else [np.nan])
+                positions.append(i + 1 + off)
+                colors.append(color)
+        parts = ax.boxplot(data, positions=positions, widths=0.34, patch_artist=True,
+                           showfliers=True, flierprops={"markersize": 2})  # fmt: skip
+        for box, color in zip(parts["boxes"], colors, strict=True):
+            box.set_facecolor(color)
+            box.set_alpha(0.6)
+        ticks = [f"{p['label']}\nvs {p['baseline']}\n{len(p[key])} missions" for p in pairs]
+        ax.set_xticks(range(1, n + 1), ticks, fontsize=8)
+        ax.set_xlim(0.4, n + 0.6)
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3, axis="y")
+    from matplotlib.patches import Patch
+
+    handles = [Patch(facecolor=DESIGN_COLOR, alpha=0.6, label="design"),
+               Patch(facecolor=BASELINE_COLOR, alpha=0.6, label="baseline")]  # fmt: skip
+    fig.legend(handles=handles, fontsize=8, loc="upper right", ncol=2, frameon=False)
+    axes[0].set_title("energy normalised by d", fontsize=10)
+    axes[1].set_title("time normalised by d", fontsize=10)
+    fig.suptitle("each design beside the baseline on the missions both solved", fontsize=9)
+    return _save(fig, Path(path), dpi)
