@@ -61,7 +61,8 @@ endforeach()
 file(GLOB GENERATOR_DEPS CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/model/*.py
      ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/aero/basis.py
-     ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/aero/control_basis.py)
+     ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/aero/control_basis.py
+     ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/aero/rate_basis.py)
 add_custom_command(
   OUTPUT ${GEN_SOURCES}
   COMMAND ${MORPHDRONE_RUN_MODULE} morphdrone.model.generate --out ${GEN_DIR}

@@ -168,9 +168,15 @@ def test_reference_comparison(reference_dir):
     # pitch stability of the same sign and order; the elevator's moment has the same sign
     assert 0.5 < ratio["Cm_alpha"] < 1.5
     assert table.loc["Cm_elevator", "ours"] < 0 and table.loc["Cm_elevator", "published"] < 0
-    # zero-lift drag: ours lacks the pod, pylon, skid and interference drag (a known gap)
-    diff = table.loc["CD_zero_lift", "published"] - table.loc["CD_zero_lift", "ours"]
-    assert 0.0 < diff < 0.035
+    # drag: database + build-up + calibration to the wind-tunnel fit; zero-lift drag within 15 %
+    # of the published 0.048 and L/D at the level-flight C_L at 10 m/s within 15 %
+    from morphdrone.aero.compare_fixed_wing import drag_comparison
+
+    drag = drag_comparison(reference_dir / "aero").set_index("key")
+    assert table.loc["CD_zero_lift", "published"] == pytest.approx(0.0477, abs=1e-4)
+    assert 0.85 < drag.loc["CD_zero_lift", "ratio"] < 1.15
+    assert drag.loc["LD_level", "published"] == pytest.approx(6.39, abs=0.01)
+    assert 0.85 < drag.loc["LD_level", "ratio"] < 1.15
 
 
 # ---------------------------------------------------------------- generated model
@@ -296,9 +302,9 @@ def test_bix3_flies_the_slalom(bix3):
 
     traj = solve(bix3, "slalom:v=10,pitch=0", SolveOptions())
     assert traj.success, traj.status_text
-    # docs/fixed_wing.md: 6.05 s, 102 J with the shipped model
+    # docs/fixed_wing.md: 6.45 s, 298 J with the shipped model (the published table: 332 J)
     assert 5.0 < traj.mission_time < 7.5
-    assert 50.0 < traj.energy < 200.0
+    assert 200.0 < traj.energy < 420.0
     lim = np.radians(bix3.deflection_limit_deg)
     assert np.all(np.abs(traj.joint_positions) <= lim + 1e-6)
     assert traj.meta["kind"] == "fixed_wing"

@@ -76,6 +76,72 @@ FIGURES = (
 )
 
 
+# The level-flight lift coefficient of bix3 at 10 m/s: 2 m g / (rho V^2 S), m = 1.012 kg,
+# S = 0.281 m^2 (ours; the published S = 0.276 m^2 gives 0.587, the L/D there differs by 0.3 %).
+LEVEL_AIRSPEED = 10.0
+
+
+def lift_to_drag(model, lift_coefficient: float, reynolds: float) -> dict[str, float]:
+    """alpha [deg], C_D and L/D of `model` where C_L = lift_coefficient (beta 0, deflections 0),
+    by Newton steps on alpha."""
+
+    def ev(a):
+        out = model.evaluate(a, 0.0, reynolds)
+        return {k: float(np.ravel(v)[0]) for k, v in out.items()}
+
+    a = 0.0
+    for _ in range(40):
+        slope = (ev(a + 0.5)["CL"] - ev(a - 0.5)["CL"]) / 1.0
+        step = (ev(a)["CL"] - lift_coefficient) / slope
+        a = float(np.clip(a - step, -10.0, 10.0))
+        if abs(step) < 1e-10:
+            break
+    c = ev(a)
+    return {"alpha_deg": a, "CD": c["CD"], "L/D": c["CL"] / c["CD"]}
+
+
+def drag_comparison(reference_dir: str | Path = DEFAULT_REFERENCE, ours=None, design=None):
+    """Zero-lift drag and the lift-to-drag ratio at the level-flight lift coefficient at 10 m/s,
+    ours against the published table: rows (figure, published, ours, ratio)."""
+    from morphdrone.aero.fixed_wing import derivatives, level_lift_coefficient
+    from morphdrone.design.fixed_wing import load_fixed_wing_example
+
+    design = design or load_fixed_wing_example("bix3")
+    theirs = PublishedModel(Path(reference_dir) / REFERENCE_FILE)
+    if ours is None:
+        ours = design.load_aero_model()
+    cl = level_lift_coefficient(design.total_mass, design.airframe.wing_area, LEVEL_AIRSPEED)
+    d_t, d_o = derivatives(theirs, REYNOLDS_10_MS), derivatives(ours, REYNOLDS_10_MS)
+    l_t, l_o = lift_to_drag(theirs, cl, REYNOLDS_10_MS), lift_to_drag(ours, cl, REYNOLDS_10_MS)
+    rows = [
+        ("C_D at zero lift", "CD_zero_lift", d_t["CD_zero_lift"], d_o["CD_zero_lift"]),
+        (f"alpha at C_L {cl:.3f} [deg]", "alpha_level", l_t["alpha_deg"], l_o["alpha_deg"]),
+        (f"C_D at C_L {cl:.3f}", "CD_level", l_t["CD"], l_o["CD"]),
+        (f"L/D at C_L {cl:.3f}", "LD_level", l_t["L/D"], l_o["L/D"]),
+    ]
+    return pd.DataFrame([{"figure": f, "key": k, "published": p, "ours": o, "ratio": o / p}
+                         for f, k, p, o in rows])  # fmt: skip
+
+
+def breakdown_markdown(model) -> str:
+    """The zero-lift drag breakdown the model carries: estimates and calibration."""
+    drag = getattr(model, "drag", None) or {}
+    zl = drag.get("zero_lift")
+    if not zl:
+        return "(the model carries no drag breakdown)"
+    lines = ["| part | C_D at zero lift | kind |", "|---|---|---|"]
+    lines.append(
+        f"| VLM + NeuralFoil database | {zl['vlm_neuralfoil (estimate)']:.4f} | estimate |"
+    )
+    for k, v in (zl.get("buildup (estimates)") or {}).items():
+        lines.append(f"| {k} | {v:.4f} | estimate (build-up) |")
+    if "calibration" in zl:
+        src = drag.get("calibration", {}).get("source", "?")
+        lines.append(f"| calibration | {zl['calibration']:.4f} | calibration: {src} |")
+    lines.append(f"| total | {zl['total']:.4f} | |")
+    return "\n".join(lines)
+
+
 def comparison(reference_dir: str | Path = DEFAULT_REFERENCE, ours=None) -> pd.DataFrame:
     """One row per figure: published, ours, ratio (ours / published)."""
     from morphdrone.aero.fixed_wing import derivatives
@@ -113,8 +179,17 @@ def main(argv=None) -> int:
     if not path.is_file():
         print(f"no published table at {path}", file=sys.stderr)
         return 2
+    from morphdrone.design.fixed_wing import load_fixed_wing_example
+
+    ours = load_fixed_wing_example("bix3").load_aero_model()
     print(f"At 10 m/s (Re {REYNOLDS_10_MS:.3g}), beta 0, deflections 0; slopes at alpha 0.")
-    print(markdown(comparison(args.reference)))
+    print(markdown(comparison(args.reference, ours)))
+    print()
+    print("Drag (targets: zero-lift drag and L/D within 15 % of the published):")
+    print(markdown(drag_comparison(args.reference, ours)))
+    print()
+    print("Where our zero-lift drag comes from (at 10 m/s):")
+    print(breakdown_markdown(ours))
     return 0
 
 

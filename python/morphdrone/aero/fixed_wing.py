@@ -33,9 +33,17 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from morphdrone.aero import control_basis
+from morphdrone.aero import basis, control_basis, rate_basis
 from morphdrone.aero.build import BodyGeometry, Grid, Surface, coefficients, vlm_quadratic_forms
 from morphdrone.aero.conventions import COEFFICIENTS
+from morphdrone.aero.drag_buildup import (
+    BluffPart,
+    BodyPart,
+    Buildup,
+    DragArea,
+    Finish,
+    LiftingPart,
+)
 from morphdrone.aero.fit import fit_database, metrics
 from morphdrone.aero.models import AeroModel
 
@@ -45,6 +53,11 @@ ODD = ("CY", "Cl", "Cn")
 # Reynolds for about 5-21 m/s on a 0.18 m chord.
 GRID = Grid.steps((-12, 12, 2), (-30, 30, 2), (0.6e5, 2.6e5, 0.4e5))
 DEFLECTIONS_DEG = (-20.0, -10.0, -5.0, 5.0, 10.0, 20.0)
+# Sea-level air, as the model's environment (model/parameters.py)
+AIR_DENSITY, AIR_VISCOSITY = 1.225, 1.8375e-5
+# Rate derivatives: VLM solves at these angles of attack with +-RATE_STEP of each rate
+RATE_ALPHAS_DEG = (-8.0, -4.0, 0.0, 4.0, 8.0, 12.0)
+RATE_STEP = 0.02
 
 
 @dataclass(frozen=True)
@@ -106,6 +119,104 @@ class AirframeGeometry:
     @property
     def mean_chord(self) -> float:
         return self.wing_area / self.span
+
+
+@dataclass(frozen=True)
+class DragBuildupGeometry:
+    """What the drag build-up assumes of the parts outside the database (metres; interference
+    factors Q; frontal drag coefficients after Hoerner). See `airframe_buildup`."""
+
+    fuselage_width: float  # the pod's width at the wing (the wing's exposed area)
+    tail_boom_length: float
+    tail_boom_diameter: float
+    motor_pod_length: float
+    motor_pod_diameter: float
+    motor_pod_interference: float
+    pylon_chord: float
+    pylon_height: float
+    pylon_thickness_ratio: float
+    pylon_interference: float
+    canopy_frontal_area: float
+    canopy_drag_coefficient: float
+    skid_frontal_area: float
+    skid_drag_coefficient: float
+    wing_fuselage_interference: float
+    tail_interference: float
+    control_surface_gaps: bool
+    roughness: float  # equivalent sand roughness of the skin [m]
+    laminar_fraction: float  # of the rough skin
+    smooth_laminar_fraction: float  # of the smooth surfaces NeuralFoil assumes
+    leakage_fraction: float  # leakage and protuberances, fraction of the parasite total
+
+
+@dataclass(frozen=True)
+class DragCalibration:
+    """A measured fact of the whole aircraft that the drag model is calibrated to: the zero-lift
+    drag and the slope of C_D in alpha of a linear fit, at an airspeed, with its source."""
+
+    zero_lift_drag: float
+    drag_slope_per_rad: float
+    airspeed: float
+    source: str
+
+
+def airframe_buildup(geo: AirframeGeometry, spec: DragBuildupGeometry) -> Buildup:
+    """The component build-up of an airframe: the added parts (tail boom, motor pod, pylon,
+    canopy, skid, control-surface gaps) and the finish and interference increments on the parts
+    whose profile drag the database has (wing, tails, fuselage pod side)."""
+    import aerosandbox.library.aerodynamics as asb_aero
+
+    t_wing = _thickness_ratio(geo.wing_airfoil)
+    t_tail = _thickness_ratio(geo.tail_airfoil)
+    boom = BodyPart("tail boom", spec.tail_boom_length, spec.tail_boom_diameter)
+    pod = BodyPart("motor pod", spec.motor_pod_length, spec.motor_pod_diameter, nacelle=True,
+                   interference=spec.motor_pod_interference)  # fmt: skip
+    pylon = LiftingPart(
+        "pylon", spec.pylon_chord, spec.pylon_chord * spec.pylon_height,
+        spec.pylon_thickness_ratio, interference=spec.pylon_interference,
+    )  # fmt: skip
+    wing = LiftingPart(
+        "wing", geo.mean_chord, geo.wing_area - spec.fuselage_width * geo.wing_root_chord,
+        t_wing, interference=spec.wing_fuselage_interference,
+    )  # fmt: skip
+    htail = LiftingPart("horizontal tail", geo.htail_chord, 2 * geo.htail_half_span *
+                        geo.htail_chord, t_tail, interference=spec.tail_interference)  # fmt: skip
+    vtail = LiftingPart("vertical tail", geo.vtail_chord, geo.vtail_height * geo.vtail_chord,
+                        t_tail, interference=spec.tail_interference)  # fmt: skip
+    fuselage = BodyPart("fuselage pod", geo.fuselage_length,
+                        float(np.sqrt(spec.fuselage_width * geo.fuselage_height)))  # fmt: skip
+    areas = []
+    if spec.control_surface_gaps:
+        a0, a1 = geo.aileron_span
+        gaps = 2 * asb_aero.CDA_control_surface_gaps(
+            geo.wing_aileron_chord, a1 - a0, t_wing, geo.aileron_hinge, n_side_gaps=2
+        )  # both ailerons
+        gaps += asb_aero.CDA_control_surface_gaps(
+            geo.htail_chord, 2 * geo.htail_half_span, t_tail, geo.elevator_hinge, n_side_gaps=2
+        )
+        gaps += asb_aero.CDA_control_surface_gaps(
+            geo.vtail_chord, geo.vtail_height, t_tail, geo.rudder_hinge, n_side_gaps=1
+        )
+        areas.append(DragArea("control-surface gaps", float(gaps)))
+    return Buildup(
+        added=(boom, pod, pylon),
+        bluff=(BluffPart("canopy", spec.canopy_frontal_area, spec.canopy_drag_coefficient),
+               BluffPart("skid", spec.skid_frontal_area, spec.skid_drag_coefficient)),
+        drag_areas=tuple(areas),
+        database_parts=(wing, htail, vtail, fuselage),
+        finish=Finish(spec.roughness, spec.laminar_fraction, spec.smooth_laminar_fraction),
+        leakage_fraction=spec.leakage_fraction,
+    )  # fmt: skip
+
+
+def _thickness_ratio(airfoil: str) -> float:
+    """t/c of a NACA 4-digit name (naca2410 -> 0.10); other sections: their coordinates."""
+    name = airfoil.lower()
+    if name.startswith("naca") and len(name) == 8 and name[4:].isdigit():
+        return int(name[6:]) / 100.0
+    import aerosandbox as asb
+
+    return float(asb.Airfoil(airfoil).max_thickness())
 
 
 def airframe_body(geo: AirframeGeometry, xyz_ref, aileron=0.0, elevator=0.0, rudder=0.0):
@@ -208,33 +319,48 @@ def build_database(
 
 @dataclass
 class FixedWingAeroModel:
-    """The clean-airframe model (product basis) plus the control terms."""
+    """The clean-airframe model (product basis) plus the control terms and the rate terms.
+
+    `drag` records where the drag comes from (which numbers are estimates and which are
+    calibrations): the breakdown at zero lift and the calibration fact with its source."""
 
     clean: AeroModel
     control: dict[str, np.ndarray]  # each (N_CONTROL,), in control_basis.TERMS order
     reference: dict[str, Any] = field(default_factory=dict)  # area, chord, span, point
     deflection_limits_deg: tuple[float, float] = (-20.0, 20.0)
     fit_metrics: dict[str, dict[str, float]] = field(default_factory=dict)
+    rates: dict[str, np.ndarray] | None = None  # each (N_RATE,), rate_basis.TERMS order
+    rate_source: dict[str, Any] = field(default_factory=dict)
+    drag: dict[str, Any] = field(default_factory=dict)
 
     def control_matrix(self) -> np.ndarray:
         return np.stack([np.asarray(self.control[k], dtype=float) for k in COEFFICIENTS])
 
-    def evaluate(self, alpha_deg, beta_deg, reynolds, aileron_deg=0.0, elevator_deg=0.0,
-                 rudder_deg=0.0) -> dict[str, np.ndarray]:  # fmt: skip
-        a, b, re, da, de, dr = np.broadcast_arrays(
-            *[
-                np.asarray(x, float)
-                for x in (alpha_deg, beta_deg, reynolds, aileron_deg, elevator_deg, rudder_deg)
-            ]  # fmt: skip
-        )
+    def rate_matrix(self) -> np.ndarray:
+        """(6, N_RATE); zeros for a model without rate terms."""
+        if self.rates is None:
+            return np.zeros((6, rate_basis.N_RATE))
+        return np.stack([np.asarray(self.rates[k], dtype=float) for k in COEFFICIENTS])
+
+    def evaluate(
+        self, alpha_deg, beta_deg, reynolds, aileron_deg=0.0, elevator_deg=0.0, rudder_deg=0.0,
+        p_hat=0.0, q_hat=0.0, r_hat=0.0,
+    ) -> dict[str, np.ndarray]:  # fmt: skip
+        """Coefficients at angles and deflections in degrees and the nondimensional rates
+        p b / 2V, q c / 2V, r b / 2V (FRD)."""
+        inputs = (alpha_deg, beta_deg, reynolds, aileron_deg, elevator_deg, rudder_deg, p_hat,
+                  q_hat, r_hat)  # fmt: skip
+        a, b, re, da, de, dr, ph, qh, rh = np.broadcast_arrays(*[np.asarray(x, float)
+                                                                for x in inputs])  # fmt: skip
         clean = self.clean.evaluate(a, b, re)
         psi = control_basis.design_matrix(np.radians(a), np.radians(b), np.radians(da),
                                           np.radians(de), np.radians(dr))  # fmt: skip
         inc = psi @ self.control_matrix().T
-        return {k: clean[k] + inc[..., i] for i, k in enumerate(COEFFICIENTS)}
+        rate = rate_basis.evaluate(self.rate_matrix(), np.sin(np.radians(a)), ph, qh, rh)
+        return {k: clean[k] + inc[..., i] + rate[i] for i, k in enumerate(COEFFICIENTS)}
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        out = {
             "format": FORMAT,
             "clean": self.clean.to_dict(),
             "control": {
@@ -252,6 +378,16 @@ class FixedWingAeroModel:
                 k: {m: float(x) for m, x in v.items()} for k, v in self.fit_metrics.items()
             },  # fmt: skip
         }
+        if self.rates is not None:
+            out["rates"] = {
+                "terms": list(rate_basis.TERMS),
+                "rates": "p b/2V, q c/2V, r b/2V with p, q, r the body rates in FRD",
+                "coefficients": {k: [float(x) for x in self.rates[k]] for k in COEFFICIENTS},
+                "source": _plain(self.rate_source),
+            }
+        if self.drag:
+            out["drag"] = _plain(self.drag)
+        return out
 
     def to_yaml(self, path=None) -> str:
         text = yaml.safe_dump(self.to_dict(), sort_keys=False, default_flow_style=None, width=100)
@@ -268,25 +404,55 @@ class FixedWingAeroModel:
         ctrl = d.get("control") or {}
         if ctrl.get("terms") != control_basis.term_names():
             raise AeroModelError(f"{name}: control.terms must be {control_basis.term_names()}")
-        coeffs = ctrl.get("coefficients") or {}
-        control = {}
-        for k in COEFFICIENTS:
-            v = np.asarray(coeffs.get(k, []), dtype=float)
-            if v.shape != (control_basis.N_CONTROL,) or not np.all(np.isfinite(v)):
-                raise AeroModelError(f"{name}: control.coefficients.{k} needs "
-                                     f"{control_basis.N_CONTROL} finite numbers")  # fmt: skip
-            control[k] = v
+        control = _coefficient_rows(ctrl.get("coefficients") or {}, control_basis.N_CONTROL,
+                                    f"{name}: control.coefficients")  # fmt: skip
+        rates, rate_source = None, {}
+        if d.get("rates") is not None:
+            rd = d["rates"]
+            if not isinstance(rd, dict) or rd.get("terms") != list(rate_basis.TERMS):
+                raise AeroModelError(f"{name}: rates.terms must be {list(rate_basis.TERMS)}")
+            rates = _coefficient_rows(rd.get("coefficients") or {}, rate_basis.N_RATE,
+                                      f"{name}: rates.coefficients")  # fmt: skip
+            rate_source = rd.get("source") or {}
         return cls(
             clean=AeroModel.from_dict(d.get("clean"), name + " (clean)"),
             control=control,
             reference=d.get("reference", {}),
             deflection_limits_deg=tuple(ctrl.get("deflection_limits_deg", (-20.0, 20.0))),
             fit_metrics=d.get("fit_metrics", {}),
+            rates=rates,
+            rate_source=rate_source,
+            drag=d.get("drag") or {},
         )
 
     @classmethod
     def from_yaml(cls, path) -> FixedWingAeroModel:
         return cls.from_dict(yaml.safe_load(Path(path).read_text()), str(path))
+
+
+def _coefficient_rows(coeffs: dict, n: int, what: str) -> dict[str, np.ndarray]:
+    from morphdrone.aero.models import AeroModelError
+
+    out = {}
+    for k in COEFFICIENTS:
+        v = np.asarray(coeffs.get(k, []), dtype=float)
+        if v.shape != (n,) or not np.all(np.isfinite(v)):
+            raise AeroModelError(f"{what}.{k} needs {n} finite numbers")
+        out[k] = v
+    return out
+
+
+def _plain(x):
+    """numpy scalars and tuples to plain YAML types."""
+    if isinstance(x, dict):
+        return {str(k): _plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple, np.ndarray)):
+        return [_plain(v) for v in x]
+    if isinstance(x, (np.floating, float)):
+        return float(x)
+    if isinstance(x, (np.integer, int)) and not isinstance(x, bool):
+        return int(x)
+    return x
 
 
 def fit(df: pd.DataFrame, name: str = "airframe", reference: dict | None = None,
@@ -366,24 +532,230 @@ def derivatives(model, reynolds: float, alpha0_deg: float = 0.0) -> dict[str, fl
     }
 
 
+def reynolds_of(airspeed: float, chord: float) -> float:
+    return AIR_DENSITY * airspeed * chord / AIR_VISCOSITY
+
+
+def add_buildup(df: pd.DataFrame, buildup: Buildup, s_ref: float, c_ref: float) -> pd.DataFrame:
+    """The database with the build-up's C_D added to every row (at each row's Reynolds number;
+    the build-up does not depend on the angles or deflections, so the control increments keep)."""
+    out = df.copy()
+    out["CD"] = out["CD"] + buildup.total(out["reynolds"].to_numpy() / c_ref, s_ref)
+    return out
+
+
+def _zero_lift_alpha(model, reynolds: float) -> float:
+    """Zero-lift angle [deg] at beta 0 (Newton steps on C_L(alpha))."""
+    a = 0.0
+    for _ in range(20):
+        cl = float(model.evaluate(a, 0.0, reynolds)["CL"])
+        slope = (float(model.evaluate(a + 0.5, 0.0, reynolds)["CL"])
+                 - float(model.evaluate(a - 0.5, 0.0, reynolds)["CL"]))  # fmt: skip
+        step = cl / slope
+        a -= step
+        if abs(step) < 1e-9:
+            break
+    return a
+
+
+def calibrate_drag(model: FixedWingAeroModel, calibration: DragCalibration, chord: float,
+                   lift_coefficient: float) -> dict[str, float]:  # fmt: skip
+    """Add dC_D = c0 + c1 sin(alpha) to the model's drag so that, at beta 0 and the
+    calibration's airspeed, the model meets the measured line C_D = C_D0 + k (alpha - alpha_0)
+    (alpha_0 our zero-lift angle) at zero lift and at the angle of `lift_coefficient` (the
+    level-flight lift coefficient at that airspeed): the drag from zero lift up to cruise is the
+    measured one, the lift slope our own. Returns c0, c1 and the two matched points."""
+    re = reynolds_of(calibration.airspeed, chord)
+    a_zl = _zero_lift_alpha(model, re)
+    a_top = a_zl
+    for _ in range(30):  # Newton on C_L(alpha) = lift_coefficient
+        cl = float(np.ravel(model.evaluate(a_top, 0.0, re)["CL"])[0])
+        slope = float(np.ravel(model.evaluate(a_top + 0.5, 0.0, re)["CL"])[0]) - float(
+            np.ravel(model.evaluate(a_top - 0.5, 0.0, re)["CL"])[0]
+        )
+        step = (cl - lift_coefficient) / slope
+        a_top -= step
+        if abs(step) < 1e-9:
+            break
+    alphas = np.array([a_zl, a_top])
+    est = np.ravel(np.asarray(model.evaluate(alphas, 0.0, re)["CD"], float))
+    target = calibration.zero_lift_drag + calibration.drag_slope_per_rad * np.radians(alphas - a_zl)
+    sines = np.sin(np.radians(alphas))
+    c1 = float(((target[1] - est[1]) - (target[0] - est[0])) / (sines[1] - sines[0]))
+    c0 = float(target[0] - est[0] - c1 * sines[0])
+    A = np.array(model.clean.coefficients["CD"], dtype=float)
+    A[basis.term_index(0, 0, 0)] += c0  # 1 * 1 * 1
+    A[basis.term_index(2, 0, 0)] += c1  # sin(a) * 1 * 1
+    model.clean.coefficients["CD"] = A
+    return {"c0": c0, "c1": c1, "reynolds": re, "alpha_zero_lift_deg": a_zl,
+            "lift_coefficient": lift_coefficient, "alpha_level_deg": a_top,
+            "zero_lift_estimate": float(est[0]), "level_estimate": float(est[1])}  # fmt: skip
+
+
+def level_lift_coefficient(mass: float, area: float, airspeed: float, g: float = 9.81) -> float:
+    return 2.0 * mass * g / (AIR_DENSITY * airspeed**2 * area)
+
+
+def _shifted(body: BodyGeometry) -> BodyGeometry:
+    """The body with its reference point moved to the origin: AeroSandbox's VLM turns the
+    airplane about the geometry origin, so the rates are about the reference point only there."""
+    import dataclasses
+
+    x0 = np.asarray(body.xyz_ref, float)
+    surfaces = tuple(
+        dataclasses.replace(s, root_le=tuple(float(v) for v in np.asarray(s.root_le) - x0))
+        for s in body.surfaces
+    )
+    return dataclasses.replace(body, surfaces=surfaces, xyz_ref=(0.0, 0.0, 0.0))
+
+
+def rate_derivatives(body: BodyGeometry, alphas_deg=RATE_ALPHAS_DEG,
+                     step: float = RATE_STEP) -> pd.DataFrame:  # fmt: skip
+    """Derivatives of the six coefficients (our convention) in p b/2V, q c/2V, r b/2V at beta 0,
+    from AeroSandbox's VLM with body rates (central differences of +-step; the VLM's forces are
+    quadratic in the rates, so the differences are exact). One row per (alpha, rate)."""
+    import aerosandbox as asb
+
+    from morphdrone.aero.build import GEO_TO_FRD, _asb_airplane, _configure
+    from morphdrone.aero.conventions import wind_axes
+
+    geo = _shifted(body)
+    plane = _asb_airplane(geo)
+    qs = 0.5 * geo.s_ref  # rho = 1, V = 1
+    lengths = {"p": geo.b_ref, "q": geo.c_ref, "r": geo.b_ref}
+
+    def coeffs(alpha, p=0.0, q=0.0, r=0.0):
+        op = asb.OperatingPoint(atmosphere=asb.Atmosphere(altitude=0), velocity=1.0, alpha=alpha,
+                                beta=0.0, p=p, q=q, r=r)  # fmt: skip
+        vlm = asb.VortexLatticeMethod(plane, op, xyz_ref=[0.0, 0.0, 0.0], spanwise_resolution=1,
+                                      chordwise_resolution=1)  # fmt: skip
+        res = _configure(vlm, geo).run()
+        rho = float(op.atmosphere.density())
+        f = (np.asarray(res["F_g"], float) / rho / qs) @ GEO_TO_FRD
+        m = (np.asarray(res["M_g"], float) / rho / qs) @ GEO_TO_FRD
+        fw = wind_axes(np.radians(alpha), 0.0).T @ f
+        return np.array([-fw[0], -fw[2], fw[1], m[0] / geo.b_ref, m[1] / geo.c_ref,
+                         m[2] / geo.b_ref])  # CD, CL, CY, Cl, Cm, Cn  # fmt: skip
+
+    rows = []
+    for a in alphas_deg:
+        for name, length in lengths.items():
+            rate = 2.0 * step / length  # rad/s at V = 1 for a nondimensional rate `step`
+            plus, minus = coeffs(a, **{name: rate}), coeffs(a, **{name: -rate})
+            d = (plus - minus) / (2 * step)
+            rows.append({"alpha": a, "rate": name, **dict(zip(COEFFICIENTS, d, strict=True))})
+    return pd.DataFrame(rows)
+
+
+def fit_rates(derivs: pd.DataFrame) -> dict[str, np.ndarray]:
+    """Rate terms (rate_basis.TERMS) by least squares on the derivatives over alpha, with the
+    mirror parity: C_D, C_L, C_m in q^ only, C_Y, C_l, C_n in p^ and r^ only."""
+    out = {}
+    for k in COEFFICIENTS:
+        c = np.zeros(rate_basis.N_RATE)
+        names = ("q",) if k in ("CD", "CL", "Cm") else ("p", "r")
+        for name in names:
+            rows = derivs[derivs["rate"] == name]
+            i = "pqr".index(name)
+            X = np.stack([np.ones(len(rows)), np.sin(np.radians(rows["alpha"]))], axis=1)
+            sol, *_ = np.linalg.lstsq(X, rows[k].to_numpy(), rcond=None)
+            c[i], c[i + 3] = sol
+        out[k] = c
+    return out
+
+
 def build_model(design, grid: Grid = GRID, deflections_deg=DEFLECTIONS_DEG, progress: bool = True,
-                database_out: str | Path | None = None) -> FixedWingAeroModel:  # fmt: skip
-    """Database and identification for a `FixedWingDesign` (reference point: its CG)."""
+                database_out: str | Path | None = None,
+                database: pd.DataFrame | None = None) -> FixedWingAeroModel:  # fmt: skip
+    """Database and identification for a `FixedWingDesign` (reference point: its CG): the VLM +
+    NeuralFoil database, plus the drag build-up of `design.drag_buildup` (estimates), fitted;
+    then the drag calibration `design.drag_calibration` (when given) and the rate terms from
+    the VLM with body rates. `database`: a VLM + NeuralFoil database of this airframe written
+    before (`database_out`), instead of building it."""
     geo = design.airframe
-    df = build_database(geo, design._aero_reference_geo(), grid, deflections_deg, progress)
+    if database is None:
+        df = build_database(geo, design._aero_reference_geo(), grid, deflections_deg, progress)
+    else:
+        df = database
+        grid = Grid(*(tuple(float(x) for x in np.unique(df[k]))
+                      for k in ("alpha", "beta", "reynolds")))  # fmt: skip
+        values = np.unique(df[["aileron", "elevator", "rudder"]].to_numpy())
+        deflections_deg = tuple(float(x) for x in values if x != 0.0)
     if database_out is not None:
         df.to_csv(database_out, index=False, float_format="%.10g")
     reference = {"area": geo.wing_area, "chord": geo.mean_chord, "span": geo.span,
                  "point": list(design.cg)}  # fmt: skip
-    model = fit(df, name=f"{design.name} airframe", reference=reference)
+    spec = getattr(design, "drag_buildup", None)
+    buildup = None if spec is None else airframe_buildup(geo, spec)
+    fitted = df if buildup is None else add_buildup(df, buildup, geo.wing_area, geo.mean_chord)
+    model = fit(fitted, name=f"{design.name} airframe", reference=reference)
     model.clean.source = {
-        "tool": "morphdrone.aero.fixed_wing (AeroSandbox VLM + NeuralFoil)",
+        "tool": "morphdrone.aero.fixed_wing (AeroSandbox VLM + NeuralFoil, drag build-up)",
         "design": design.name,
         "grid": {"alpha_deg": list(grid.alpha_deg), "beta_deg": list(grid.beta_deg),
                  "reynolds": list(grid.reynolds)},
         "deflections_deg": [float(d) for d in deflections_deg],
     }  # fmt: skip
+    calibration = getattr(design, "drag_calibration", None)
+    airspeed = 10.0 if calibration is None else calibration.airspeed
+    re = reynolds_of(airspeed, geo.mean_chord)
+    a_zl = _zero_lift_alpha(model, re)
+    estimate = float(model.evaluate(a_zl, 0.0, re)["CD"])  # database + build-up, fitted
+    cal = None
+    if calibration is not None:
+        cl_level = level_lift_coefficient(design.total_mass, geo.wing_area, calibration.airspeed)
+        cal = calibrate_drag(model, calibration, geo.mean_chord, cl_level)
+    model.drag = drag_breakdown(estimate, buildup, cal, calibration, geo, re, a_zl)
+    t0 = time.perf_counter()
+    derivs = rate_derivatives(airframe_body(geo, design._aero_reference_geo()))
+    model.rates = fit_rates(derivs)
+    model.rate_source = {
+        "tool": "AeroSandbox VortexLatticeMethod with body rates p, q, r about the reference "
+        "point, central differences",
+        "alpha_deg": [float(a) for a in RATE_ALPHAS_DEG], "beta_deg": 0.0,
+        "step": RATE_STEP,
+    }  # fmt: skip
+    if progress:
+        print(f"fixed-wing rate derivatives: {time.perf_counter() - t0:.1f} s", file=sys.stderr)
     return model
+
+
+def drag_breakdown(estimate: float, buildup: Buildup | None, cal: dict | None,
+                   calibration: DragCalibration | None, geo: AirframeGeometry, reynolds: float,
+                   alpha_zero_lift_deg: float) -> dict[str, Any]:  # fmt: skip
+    """Where the zero-lift drag comes from, at the calibration airspeed: the database (VLM +
+    NeuralFoil: estimate), each build-up component (estimate), the calibration term
+    (calibration, with its source). `estimate`: the fitted database plus build-up there."""
+    comps = {} if buildup is None else {
+        k: float(np.asarray(v).reshape(-1)[0])
+        for k, v in buildup.contributions(np.array([reynolds / geo.mean_chord]),
+                                          geo.wing_area).items()
+    }  # fmt: skip
+    out: dict[str, Any] = {
+        "at": {"reynolds": reynolds, "alpha_deg": alpha_zero_lift_deg, "beta_deg": 0.0,
+               "lift": "zero lift"},
+        "zero_lift": {"vlm_neuralfoil (estimate)": 0.0, "buildup (estimates)": comps},
+    }  # fmt: skip
+    db = estimate - sum(comps.values())
+    out["zero_lift"]["vlm_neuralfoil (estimate)"] = db
+    total = estimate
+    if cal is not None:
+        term = cal["c0"] + cal["c1"] * np.sin(np.radians(alpha_zero_lift_deg))
+        out["zero_lift"]["calibration"] = float(term)
+        total += term
+        out["calibration"] = {
+            "source": calibration.source,
+            "zero_lift_drag": calibration.zero_lift_drag,
+            "drag_slope_per_rad": calibration.drag_slope_per_rad,
+            "airspeed": calibration.airspeed,
+            "term": "dC_D = c0 + c1 sin(alpha), meeting the measured line at zero lift and at "
+            "the level-flight lift coefficient",
+            "c0": cal["c0"], "c1": cal["c1"],
+            "lift_coefficient": cal["lift_coefficient"],
+            "alpha_level_deg": cal["alpha_level_deg"],
+        }  # fmt: skip
+    out["zero_lift"]["total"] = float(total)
+    return out
 
 
 def main(argv=None) -> int:
@@ -395,7 +767,9 @@ def main(argv=None) -> int:
     )
     parser.add_argument("design", help="a fixed-wing design YAML or a shipped one (bix3)")
     parser.add_argument("-o", "--output", required=True, help="model YAML to write")
-    parser.add_argument("--database", help="also write the database CSV here")
+    parser.add_argument("--database", help="also write the VLM + NeuralFoil database CSV here")
+    parser.add_argument("--from-database", help="use this database CSV (written by --database "
+                        "for the same airframe) instead of building it")  # fmt: skip
     args = parser.parse_args(argv)
     from morphdrone.design.fixed_wing import (
         FixedWingDesign,
@@ -407,7 +781,8 @@ def main(argv=None) -> int:
         design = load_fixed_wing_example(args.design)
     else:
         design = FixedWingDesign.from_yaml(args.design)
-    model = build_model(design, database_out=args.database)
+    db = None if args.from_database is None else pd.read_csv(args.from_database)
+    model = build_model(design, database_out=args.database, database=db)
     model.to_yaml(args.output)
     for k, m in model.fit_metrics.items():
         print(f"{k}: R^2 {m.get('r2', float('nan')):.6f}", file=sys.stderr)

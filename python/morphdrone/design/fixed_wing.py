@@ -63,7 +63,12 @@ SHIPPED_AERO = {"bix3": "fixed_wing_bix3.yaml"}
 _DATA = ("data", "fixed_wing")
 
 if TYPE_CHECKING:  # imported lazily: morphdrone.aero.build imports this package
-    from morphdrone.aero.fixed_wing import AirframeGeometry, FixedWingAeroModel
+    from morphdrone.aero.fixed_wing import (
+        AirframeGeometry,
+        DragBuildupGeometry,
+        DragCalibration,
+        FixedWingAeroModel,
+    )
 
 _AIRFRAME_STRINGS = {"wing_airfoil", "tail_airfoil", "fuselage_airfoil"}
 _AIRFRAME_SIGNED = {"wing_z", "htail_z", "vtail_z", "wing_incidence_deg", "htail_incidence_deg"}
@@ -131,6 +136,78 @@ def _airframe(d: Any) -> AirframeGeometry:
     return geo
 
 
+# drag_buildup: YAML section -> {key: (DragBuildupGeometry field, low, high)}; see
+# aero/drag_buildup.py for the method and docs/fixed_wing.md for the figures.
+_BUILDUP_SCHEMA: dict[str, dict[str, tuple[str, float, float]]] = {
+    "fuselage": {"width": ("fuselage_width", 0.005, 1.0)},
+    "tail_boom": {"length": ("tail_boom_length", 0.0, 5.0),
+                  "diameter": ("tail_boom_diameter", 0.002, 0.5)},
+    "motor_pod": {"length": ("motor_pod_length", 0.0, 1.0),
+                  "diameter": ("motor_pod_diameter", 0.005, 0.5),
+                  "interference": ("motor_pod_interference", 1.0, 2.0)},
+    "pylon": {"chord": ("pylon_chord", 0.0, 1.0), "height": ("pylon_height", 0.0, 0.5),
+              "thickness_ratio": ("pylon_thickness_ratio", 0.02, 0.5),
+              "interference": ("pylon_interference", 1.0, 2.0)},
+    "canopy": {"frontal_area": ("canopy_frontal_area", 0.0, 0.1),
+               "drag_coefficient": ("canopy_drag_coefficient", 0.0, 1.5)},
+    "skid": {"frontal_area": ("skid_frontal_area", 0.0, 0.1),
+             "drag_coefficient": ("skid_drag_coefficient", 0.0, 1.5)},
+    "interference": {"wing_fuselage": ("wing_fuselage_interference", 1.0, 2.0),
+                     "tail": ("tail_interference", 1.0, 2.0)},
+    "surface_finish": {"roughness": ("roughness", 1e-7, 2e-3),
+                       "laminar_fraction": ("laminar_fraction", 0.0, 1.0),
+                       "smooth_laminar_fraction": ("smooth_laminar_fraction", 0.0, 1.0)},
+    "excrescences": {"leakage_fraction": ("leakage_fraction", 0.0, 0.5)},
+}  # fmt: skip
+
+
+def _drag_buildup(d: Any) -> DragBuildupGeometry | None:
+    from morphdrone.aero.fixed_wing import DragBuildupGeometry
+
+    if d is None:
+        return None
+    d = _mapping(d, "drag_buildup", set(_BUILDUP_SCHEMA) | {"control_surface_gaps"})
+    kw: dict[str, Any] = {}
+    for section, keys in _BUILDUP_SCHEMA.items():
+        m = _mapping(d[section], f"drag_buildup.{section}", set(keys))
+        for key, (field, low, high) in keys.items():
+            kw[field] = _number(m[key], f"drag_buildup.{section}.{key}", low, high)
+    gaps = d["control_surface_gaps"]
+    if not isinstance(gaps, bool):
+        raise DesignError(f"drag_buildup.control_surface_gaps must be true or false, got {gaps!r}")
+    kw["control_surface_gaps"] = gaps
+    return DragBuildupGeometry(**kw)
+
+
+def _drag_buildup_dict(g: DragBuildupGeometry | None) -> dict | None:
+    if g is None:
+        return None
+    out: dict[str, Any] = {
+        section: {key: getattr(g, field) for key, (field, _, _) in keys.items()}
+        for section, keys in _BUILDUP_SCHEMA.items()
+    }
+    out["control_surface_gaps"] = g.control_surface_gaps
+    return out
+
+
+def _drag_calibration(d: Any) -> DragCalibration | None:
+    from morphdrone.aero.fixed_wing import DragCalibration
+
+    if d is None:
+        return None
+    d = _mapping(d, "drag_calibration",
+                 {"zero_lift_drag", "drag_slope_per_rad", "airspeed", "source"})  # fmt: skip
+    source = d["source"]
+    if not isinstance(source, str) or not source.strip():
+        raise DesignError("drag_calibration.source must name where the measurement comes from")
+    return DragCalibration(
+        _number(d["zero_lift_drag"], "drag_calibration.zero_lift_drag", 1e-3, 1.0),
+        _number(d["drag_slope_per_rad"], "drag_calibration.drag_slope_per_rad", 0.0, 5.0),
+        _number(d["airspeed"], "drag_calibration.airspeed", 1.0, 100.0),
+        source,
+    )
+
+
 @dataclass(frozen=True)
 class Component:
     name: str
@@ -165,6 +242,9 @@ class FixedWingDesign:
     controller_weight: float
     aero_model: str | None = None
     source_dir: str | None = None
+    thrust_pitch_deg: float = 0.0  # thrust line below the body x axis (down-thrust)
+    drag_buildup: DragBuildupGeometry | None = None
+    drag_calibration: DragCalibration | None = None
 
     kind = KIND
 
@@ -175,7 +255,8 @@ class FixedWingDesign:
             data, "design",
             {"kind", "airframe", "mass", "control_surfaces", "servomotor", "propulsion_unit"},
             {"name", "deflection_limit_deg", "thrust_limit", "propeller_position",
-             "controller_weight", "aero_model"},
+             "controller_weight", "aero_model", "thrust_pitch_deg", "drag_buildup",
+             "drag_calibration"},
         )  # fmt: skip
         if top["kind"] != KIND:
             raise DesignError(f"kind = {top['kind']!r}: a fixed-wing design has kind {KIND}")
@@ -229,6 +310,10 @@ class FixedWingDesign:
             controller_weight=_number(top.get("controller_weight", 10.0), "controller_weight",
                                       1e-6, 1e6),
             aero_model=aero, source_dir=None if source_dir is None else str(source_dir),
+            thrust_pitch_deg=_number(top.get("thrust_pitch_deg", 0.0), "thrust_pitch_deg",
+                                     -30.0, 30.0),
+            drag_buildup=_drag_buildup(top.get("drag_buildup")),
+            drag_calibration=_drag_calibration(top.get("drag_calibration")),
         )  # fmt: skip
         design.mass_properties()  # checks that the balance mass is positive
         return design
@@ -255,7 +340,12 @@ class FixedWingDesign:
             "propulsion_unit": self.propulsion_unit,
             "thrust_limit": self.thrust_limit,
             "propeller_position": list(self.propeller_position),
+            "thrust_pitch_deg": self.thrust_pitch_deg,
             "controller_weight": self.controller_weight,
+            "drag_buildup": _drag_buildup_dict(self.drag_buildup),
+            "drag_calibration": (
+                None if self.drag_calibration is None else dataclasses.asdict(self.drag_calibration)
+            ),
             "aero_model": self.aero_model,
         }
 
@@ -417,8 +507,10 @@ class FixedWingDesign:
         else:
             fm = self.load_aero_model()
             self._check_reference(fm)
-            coeffs = ControlAeroModelCoefficients(fm.clean.coefficient_matrix(), fm.clean.body,
-                                                  fm.control_matrix())  # fmt: skip
+            coeffs = ControlAeroModelCoefficients(
+                fm.clean.coefficient_matrix(), fm.clean.body, fm.control_matrix(),
+                fm.rate_matrix(),
+            )  # fmt: skip
         zero = ControlAeroModelCoefficients(np.zeros((6, N_BASIS)), "probe (no force)")
         tip_x = -(g.wing_quarter_chord_x)
         bodies = [
@@ -435,12 +527,20 @@ class FixedWingDesign:
         thrust = self.thrust_limit or unit.thrust_limit
         return FixedWingDescription(
             name=self.name, base_inertia=base, control_joints=joints, aero_bodies=bodies,
-            propulsion=Propulsion(Placement(np.eye(3), np.asarray(self.propeller_position, float)),
+            propulsion=Propulsion(Placement(self.thrust_rotation(),
+                                            np.asarray(self.propeller_position, float)),
                                   thrust, THRUST_RATE_FACTOR * thrust,
                                   tuple(unit.power_coefficients), unit.torque_thrust_ratio,
                                   unit.mass),
             collision_points=self.collision_points(), controller_weight=self.controller_weight,
         )  # fmt: skip
+
+    def thrust_rotation(self) -> np.ndarray:
+        """Propeller frame in the base: its x axis is the thrust line, turned down from the body
+        x axis by thrust_pitch_deg (a rotation about +y in FLU)."""
+        t = math.radians(self.thrust_pitch_deg)
+        c, s = math.cos(t), math.sin(t)
+        return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
 
     def _check_reference(self, fm: FixedWingAeroModel) -> None:
         """The model's coefficients only mean something with its own reference values."""

@@ -8,7 +8,9 @@ depend on the deflections (the joint positions) through the control terms of
 `morphdrone.aero.control_basis`. The optimiser's layout has three aerodynamic bodies and six
 collision points, so:
 
-* body 0: the airframe (base link), coefficients C(alpha, beta, Re, delta);
+* body 0: the airframe (base link), coefficients C(alpha, beta, Re, delta) plus the rate
+  damping terms of `morphdrone.aero.rate_basis` in the nondimensional body rates p b/2V, q c/2V,
+  r b/2V (the base's angular velocity in the airframe's FRD frame);
 * bodies 1 and 2: flow probes at the right and left wing tips (base link) with no force; their
   (alpha, beta) are outputs (local flow at the tips, which sees the roll rate) with loose bounds;
 * collision points: nose and tail, right tip leading and trailing edge, left tip LE and TE.
@@ -27,7 +29,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..aero import basis, control_basis
+from ..aero import basis, control_basis, rate_basis
 from .description import (
     N_BASIS,
     AeroBody,
@@ -66,6 +68,7 @@ class ControlAeroModelCoefficients(AeroModelCoefficients):
     basis part (6, N_BASIS) plus the control terms (6, control_basis.N_CONTROL)."""
 
     control_coefficients: np.ndarray | None = None
+    rate_coefficients: np.ndarray | None = None  # (6, rate_basis.N_RATE)
 
 
 @dataclass
@@ -109,6 +112,7 @@ def _fields() -> list[tuple[str, int]]:
     f += [
         ("aero0.coefficients", 6 * N_BASIS),
         ("aero0.control_coefficients", 6 * control_basis.N_CONTROL),
+        ("aero0.rate_coefficients", 6 * rate_basis.N_RATE),
     ]
     return f + PROPELLER_FIELDS
 
@@ -146,6 +150,10 @@ def pack_fixed_wing(desc: FixedWingDescription, environment: Environment | None 
     if control is None:
         control = np.zeros((6, control_basis.N_CONTROL))
     put("aero0.control_coefficients", np.asarray(control, dtype=float))
+    rates = getattr(model, "rate_coefficients", None)
+    if rates is None:
+        rates = np.zeros((6, rate_basis.N_RATE))
+    put("aero0.rate_coefficients", np.asarray(rates, dtype=float).reshape(6, rate_basis.N_RATE))
     prop = desc.propulsion
     rot, tr = _placement_entries(prop.frame)
     put("propeller.rotation", rot)
@@ -194,13 +202,27 @@ class FixedWingModel(SymbolicModel):
             for j in range(N_CONTROL_JOINTS)
         ]
 
-    def aero_coefficients(self, b, va, s=None):
+    def aero_relative_velocities(self, R_links, v_links, w_links):
+        """As SymbolicModel's, and keeps the airframe's angular velocity in its FRD frame for
+        the rate terms of `aero_coefficients` (the knot and the model functions both compute the
+        air velocities from the link velocities before the coefficients)."""
+        Ra, _ = self.aero_frame(0)
+        self._airframe_rates = Ra.T @ w_links[self.aero_links[0]]
+        return super().aero_relative_velocities(R_links, v_links, w_links)
+
+    def aero_coefficients(self, b, va, s=None, w=None):
         """Airframe (b = 0): basis plus control terms in the deflections s (aileron, elevator,
-        rudder); the tip probes (b = 1, 2) carry no force."""
+        rudder) plus rate terms in its angular velocity w (FRD; by default the one of the last
+        `aero_relative_velocities`); the tip probes (b = 1, 2) carry no force."""
         if b != 0:
             return SX.zeros(6)
         if s is None:
             raise ValueError("the fixed-wing airframe's coefficients need the deflections s")
+        if w is None:
+            w = getattr(self, "_airframe_rates", None)
+            if w is None:
+                raise ValueError("the fixed-wing airframe's coefficients need its body rates: "
+                                 "call aero_relative_velocities first or pass w")  # fmt: skip
         cos_a, sin_a, cos_b, sin_b, speed2 = self._flow_angles(va)
         reynolds = self.P("air_density") * ca.sqrt(speed2) * self.P("aero0.chord")
         reynolds = reynolds / self.P("air_viscosity")
@@ -209,7 +231,14 @@ class FixedWingModel(SymbolicModel):
         D = ca.reshape(self.P("aero0.control_coefficients"), control_basis.N_CONTROL, 6).T
         clean = basis.evaluate([A[r, :] for r in range(6)], cos_a, sin_a, cos_b, sin_b, re_term)
         ctrl = control_basis.evaluate([D[r, :] for r in range(6)], sin_a, sin_b, s[0], s[1], s[2])
-        return ca.vertcat(*[clean[r] + ctrl[r] for r in range(6)])
+        E = ca.reshape(self.P("aero0.rate_coefficients"), rate_basis.N_RATE, 6).T
+        half_over_speed = 0.5 / ca.sqrt(speed2)
+        span, chord = self.P("aero0.span"), self.P("aero0.chord")
+        rate = rate_basis.evaluate(
+            [E[r, :] for r in range(6)], sin_a, w[0] * span * half_over_speed,
+            w[1] * chord * half_over_speed, w[2] * span * half_over_speed,
+        )  # fmt: skip
+        return ca.vertcat(*[clean[r] + ctrl[r] + rate[r] for r in range(6)])
 
     def aero_basis_weighted(self, b, va, weights):  # pragma: no cover - not used by this variant
         raise NotImplementedError("the fixed-wing variant does not lift its coefficients")

@@ -27,7 +27,7 @@ airframe:                      # aerodynamic geometry, metres, x measured AFT of
   vtail_z: 0.01
   rudder_hinge: 0.55
   tail_airfoil: naca0009
-  fuselage_length: 0.74        # pod and boom side, ahead of the tail surfaces
+  fuselage_length: 0.45        # the pod's side (nose to behind the wing); the boom is in drag_buildup
   fuselage_height: 0.09
   fuselage_airfoil: naca0018
 mass:
@@ -49,6 +49,23 @@ servomotor: XL330-M288-T       # the same servo on the three joints (catalog nam
 deflection_limit_deg: 20       # |delta| for every surface
 propulsion_unit: Motor EMAX RS2306 with Turnigy Plush 30 A
 thrust_limit: null             # null: the unit's measured maximum (6.142 N); the paper quotes 7 N
-propeller_position: [-0.46, 0.0, 0.08]   # pusher on the pod above the wing, thrust along +x
+propeller_position: [-0.46, 0.0, 0.08]   # pusher on the pod above the wing
+thrust_pitch_deg: 0.0          # thrust line along the body x axis; 25 reproduces the published model
 controller_weight: 10
+drag_buildup:                  # parts outside the VLM + NeuralFoil database: estimates (docs/fixed_wing.md)
+  fuselage: {width: 0.07}                      # pod width at the wing
+  tail_boom: {length: 0.44, diameter: 0.035}   # from the pod to the tail
+  motor_pod: {length: 0.10, diameter: 0.045, interference: 1.3}   # nacelle within a diameter of the fuselage
+  pylon: {chord: 0.08, height: 0.04, thickness_ratio: 0.20, interference: 1.2}
+  canopy: {frontal_area: 0.0025, drag_coefficient: 0.07}   # faired canopy bump (Hoerner)
+  skid: {frontal_area: 0.0002, drag_coefficient: 0.8}      # belly skid
+  interference: {wing_fuselage: 1.1, tail: 1.05}           # shoulder wing without fillet; tail junctions
+  surface_finish: {roughness: 1.0e-4, laminar_fraction: 0.0, smooth_laminar_fraction: 0.5}  # EPO foam
+  excrescences: {leakage_fraction: 0.05}       # linkages, horns, hatch seams: fraction of the parasite total
+  control_surface_gaps: true
+drag_calibration:              # a measurement of the whole aircraft the drag is calibrated to (null: none)
+  zero_lift_drag: 0.0477       # C_D at zero lift
+  drag_slope_per_rad: 0.3346   # growth of C_D with alpha (linear fit)
+  airspeed: 10.0
+  source: wind-tunnel fit of the published bix3 model (the paper's published data)
 aero_model: null               # null: the shipped model built from this airframe
