@@ -1,11 +1,11 @@
 """`morphdrone compare DESIGN... --baseline bix3`: the paper's comparison of co-designed drones
-with a fixed-wing baseline (paper Sec. VI.B, Fig. 8) as one command.
+with a fixed-wing baseline (the paper's Fig. 9) as one command.
 
 It runs (or resumes) the validation sweep of the designs and the baseline into one run folder
 (the store of `morphdrone validate`), pairs each design with the baseline mission by mission over
 the missions both solved (morphdrone.reports.paired), prints the median and quartiles of the
 energy and time changes, writes them as `compare.csv` and `compare.json`, and draws the paper's
-Fig. 8 with each design beside the baseline (`compare_boxes.png`).
+Fig. 9 with each design beside the baseline (`compare_boxes.png`).
 
     from morphdrone.compare import run_compare
     result = run_compare(designs, baseline, scenarios, "results/compare", workers=2)
@@ -361,7 +361,7 @@ def add_parser(subparsers: Any) -> Any:
     p = subparsers.add_parser(
         "compare",
         help="fly designs and a baseline across the validation missions and pair them mission "
-        "by mission (the paper's comparison with bix3, Fig. 8)",
+        "by mission (the paper's comparison with bix3, Fig. 9)",
         description=__doc__.split("\n\n")[0],
         formatter_class=cli.HelpFormatter,
         epilog=getattr(cli, "_EPILOG", None),

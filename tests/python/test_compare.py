@@ -223,3 +223,14 @@ def test_bad_paper_aero_folders_are_named(reference_dir, tmp_path, capsys):
     assert rc == 2
     assert "fixed_wing_bix3.csv" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_failed_solves_exit_1_with_their_count(tmp_path, capsys):
+    # Two Ipopt iterations cannot solve a mission: both drones fail, which is a result.
+    argv = ["compare", "twist", "--out", str(tmp_path / "run"), *ONE, "--max-iterations", "2",
+            "--no-retry"]  # fmt: skip
+    assert main(argv) == 1
+    err = capsys.readouterr().err
+    assert "2 of 2 solves failed (twist 1, bix3 1)" in err
+    (row,) = json.loads((tmp_path / "run" / c.TABLE_JSON).read_text())["rows"]
+    assert row["paired"] == 0 and row["energy_change_median"] is None

@@ -4,7 +4,7 @@ Everything is inside the file: figures as base64 PNG, tables as HTML, and the in
 with the plotly.js bundle inlined (about 4.5 MB), so the page opens offline and can be mailed.
 
 A run folder is either
-- a `validate` folder (results.sqlite): per-design table, Fig. 8 box plots, success by scenario
+- a `validate` folder (results.sqlite): per-design table, Fig. 9 box plots, success by scenario
   parameter, solver statuses, and one mission (`mission`/`design`, default: the first successful
   result that has a trajectory file) with its plots and the 3D view; or
 - a `fly` folder (trajectory.npz, design.yaml, scenario.yaml): the mission's summary, plots and 3D.
@@ -267,7 +267,7 @@ def _compare_section(store: Any, meta: dict[str, Any]) -> str:
             fig = c.write_figure(rows, Path(tmp) / c.FIGURE_NAME)
             out.append(
                 "<h3>Energy and time over d, each design beside the baseline (paper "
-                "Fig. 8)</h3>" + _img(fig, "compare_boxes")
+                "Fig. 9)</h3>" + _img(fig, "compare_boxes")
             )
     return "".join(out)
 
@@ -300,7 +300,7 @@ def _validate_report(run: Path, mission: str | None, design: str | None) -> tupl
     if rows:
         with tempfile.TemporaryDirectory(prefix="morphdrone-report-") as tmp:
             boxes = v.write_boxes(rows, Path(tmp) / v.BOXES_NAME)
-            parts.append("<h2>Energy and time over d (paper Fig. 8)</h2>" + _img(boxes, "boxes"))
+            parts.append("<h2>Energy and time over d (paper Fig. 9)</h2>" + _img(boxes, "boxes"))
     compare_meta = store.get_meta("compare")
     if compare_meta:
         parts.append(_compare_section(store, compare_meta))

@@ -4,7 +4,7 @@ Mission figures (paper Fig. 5 and 6 and the limits the optimiser had to respect)
 
     paths = write_mission_plots(trajectory, scenario, design, "results/fly")
 
-Validation figure (paper Fig. 8): `plot_validation_boxes(groups, path)` with energy/d and time/d
+Validation figure (paper Fig. 9): `plot_validation_boxes(groups, path)` with energy/d and time/d
 per design.
 
 Every function takes the trajectory's own arrays (columns are knots 0..N) and draws limits from the
@@ -311,12 +311,12 @@ def write_mission_plots(traj: Any, scenario: Any, design: Any, out_dir: str | Pa
     return paths
 
 
-# -- validation (Fig. 8) -------------------------------------------------------------------------
+# -- validation (Fig. 9) -------------------------------------------------------------------------
 
 
 def plot_validation_boxes(groups: Mapping[str, Mapping[str, Sequence[float]]],
                           path: str | Path, dpi: int = 110) -> Path:  # fmt: skip
-    """Box plots of energy/d [J/m] and time/d [s/m] per design (paper Fig. 8).
+    """Box plots of energy/d [J/m] and time/d [s/m] per design (paper Fig. 9).
 
     groups: {design label: {"energy_per_d": [...], "time_per_d": [...], "n": total tasks}}, the
     values of the successful solves only (the figure's x labels say how many of how many).
@@ -347,7 +347,7 @@ DESIGN_COLOR = "#1f77b4"
 def plot_paired_boxes(pairs: Sequence[Mapping[str, Any]], path: str | Path,
                       dpi: int = 110) -> Path:  # fmt: skip
     """Box plots of energy/d [J/m] and time/d [s/m], each design beside the baseline on the
-    missions both solved (the paper's Fig. 8 as `morphdrone compare` draws it).
+    missions both solved (the paper's Fig. 9 as `morphdrone compare` draws it).
 
     pairs: one mapping per design with `label`, `baseline` (the baseline's label) and the lists
     `energy_per_d`, `baseline_energy_per_d`, `time_per_d`, `baseline_time_per_d` (equal lengths,
