@@ -41,6 +41,8 @@ ours="$("$MORPHDRONE_PY" -c 'import sysconfig; print(sysconfig.get_path("scripts
 on_path_is_ours() {
   local exe found
   exe="$(command -v morphdrone)" || return 1
+  [ "$(readlink -f "$exe")" = "$(readlink -f "$ours")" ] && return 0
+  # a wrapper (a pyenv shim): ask it which environment it runs
   found="$("$exe" doctor --json 2>/dev/null |
            "$MORPHDRONE_PY" -c 'import json, sys; print(json.load(sys.stdin)["python"]["prefix"])' \
            2>/dev/null)" || return 1
