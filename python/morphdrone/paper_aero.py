@@ -256,7 +256,8 @@ class TableFixedWing:
 
 
 def with_paper_aero(design: Any, tables: PaperTables, cache: str | Path) -> Any:
-    """`design` flying with the paper's tables (fitted into `cache`, absolute)."""
+    """`design` flying with the paper's tables, fitted into the folder `cache`. A morphing
+    design refers to the models relative to the cache's parent folder (its source_dir)."""
     from .design import AeroModels
 
     cache = Path(cache).resolve()
@@ -266,11 +267,18 @@ def with_paper_aero(design: Any, tables: PaperTables, cache: str | Path) -> Any:
         model = fit_airframe_table(table, cache, design.name)
         return TableFixedWing(design, str(model), table.name, sha256(table))
     fuselage, wing = needed
+    # Paths relative to the cache's parent (the run folder), so that the design id does not
+    # change when the run folder moves; the user's catalog, if relative, is made absolute.
+    rel = lambda p: f"{cache.name}/{p.name}"  # noqa: E731
     models = AeroModels(
-        fuselage=str(fit_body_table(fuselage, cache, "fuselage", None)),
-        wing=str(fit_body_table(wing, cache, "wing", float(design.wing.aspect_ratio))),
+        fuselage=rel(fit_body_table(fuselage, cache, "fuselage", None)),
+        wing=rel(fit_body_table(wing, cache, "wing", float(design.wing.aspect_ratio))),
     )
-    return dataclasses.replace(design, aero_models=models)
+    catalog = design.catalog
+    if catalog is not None:
+        catalog = str(Path(design.resolve(catalog)).resolve())
+    return dataclasses.replace(design, aero_models=models, catalog=catalog,
+                               source_dir=cache.parent)  # fmt: skip
 
 
 CACHE_DIR = "paper_aero"  # the cache's folder name inside a run folder

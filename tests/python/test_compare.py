@@ -193,6 +193,12 @@ def test_compare_with_the_paper_tables(reference_dir, tmp_path, capsys):
     assert "fixed_wing_bix3.csv" in data["settings"]["paper_tables"]
     assert data["rows"][0]["aerodynamics"] == "paper tables" and data["rows"][0]["paired"] == 1
     assert len(list((out / "paper_aero").glob("*.yaml"))) == 3
+    # The drones refer to the fitted models relative to the run folder: a moved folder resumes.
+    moved = tmp_path / "moved"
+    out.rename(moved)
+    assert main([*argv[:5], str(moved), *argv[6:]]) == 0
+    assert ResultStore(moved / "results.sqlite").count() == 2
+    out = moved
     # The same folder with our models: refused, naming the difference.
     capsys.readouterr()
     assert main(["compare", "twist", "--out", str(out), *ONE]) == 2

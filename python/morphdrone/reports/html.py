@@ -184,12 +184,13 @@ def _status_table(results: list[dict[str, Any]], names: dict[str, str]) -> str:
     return "<h2>Solver statuses</h2>" + _table(["design", "status", "count"], rows)
 
 
-def _design_from_yaml_text(text: str) -> Any:
+def _design_from_yaml_text(text: str, run: Path | None = None) -> Any:
     import yaml
 
     from ..design import design_from_dict
 
-    return design_from_dict(yaml.safe_load(text))
+    # Relative model paths (a compare run's fitted paper tables) are relative to the run folder.
+    return design_from_dict(yaml.safe_load(text), source_dir=run)
 
 
 def _pick_mission(results: list[dict[str, Any]], names: dict[str, str], mission: str | None,
@@ -313,7 +314,7 @@ def _validate_report(run: Path, mission: str | None, design: str | None) -> tupl
         sid = chosen["scenario_id"]
         text = store.scenario_yaml(sid)
         scenario = Scenario.from_yaml(text) if text else load_scenario(chosen["scenario_name"])
-        drone = _design_from_yaml_text(store.design_yaml(chosen["design_id"]) or "")
+        drone = _design_from_yaml_text(store.design_yaml(chosen["design_id"]) or "", run)
         label = f"{drone.name} in {scenario.name}" + ("" if chosen["success"] else " (FAILED)")
         body, fig_json = _mission_section(traj, scenario, drone, label)
         parts.append(body)
