@@ -31,7 +31,7 @@ fi
 . scripts/python_env.sh
 morphdrone_python_env create
 if [ $# -eq 0 ]; then set -- .; fi
-echo "install.sh: pip install $* into $MORPHDRONE_PY (compiles the C++ core: 3-4 minutes" \
+echo "install.sh: pip install $* into $MORPHDRONE_PY (compiles the C++ core: 5-10 minutes" \
      "on 2 cores the first time)" >&2
 "$MORPHDRONE_PY" -m pip install --quiet "${pip_args[@]}" "$@"
 
