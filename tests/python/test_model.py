@@ -163,9 +163,10 @@ def test_knot_derivatives_match_finite_differences(n):
     from morphdrone.model.parameters import ParameterLayout
 
     layout = ParameterLayout(n)
-    for b in range(3):
-        k, size = layout.offsets[f"aero{b}.coefficients"]
-        params[k : k + size] = rng.normal(scale=0.05, size=size)
+    for b in range(3):  # the basis part and the rate terms (the body rates' damping)
+        for block in ("coefficients", "rate_coefficients"):
+            k, size = layout.offsets[f"aero{b}.{block}"]
+            params[k : k + size] = rng.normal(scale=0.05, size=size)
     x, xp, dt = knot_point(rng, model)
     z = np.concatenate([x, xp, [dt]])
     nx, nxp = x.size, xp.size

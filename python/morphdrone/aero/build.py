@@ -429,3 +429,57 @@ def build_all(
             f"aero build: {len(geos)} bodies in {time.perf_counter() - t0:.1f} s", file=sys.stderr
         )
     return paths
+
+
+# Rate damping (docs/aerodynamics.md): VLM solves with body rates about the body's reference
+# point at these angles of attack (inside both grids' +-10 deg), +-RATE_STEP of each rate.
+RATE_ALPHAS_DEG = (-8.0, -4.0, 0.0, 4.0, 8.0)
+RATE_STEP = 0.02
+
+
+def rate_terms(geo: BodyGeometry, alphas_deg=RATE_ALPHAS_DEG, step: float = RATE_STEP):
+    """(rates, source): the body's rate terms (`morphdrone.aero.rate_basis`, one row of N_RATE
+    per coefficient) identified from AeroSandbox's VLM with body rates p, q, r about its
+    reference point (the same surfaces and panels as its database), and where they come from.
+    The identification is the fixed-wing airframe's (`morphdrone.aero.fixed_wing`): central
+    differences at beta 0, least squares over alpha with the mirror parity."""
+    from morphdrone.aero.fixed_wing import fit_rates, rate_derivatives
+
+    derivs = rate_derivatives(geo, alphas_deg, step)
+    rates = fit_rates(derivs)
+    at0 = derivs[derivs["alpha"] == 0.0].set_index("rate") if 0.0 in alphas_deg else None
+    source = {
+        "tool": "AeroSandbox VortexLatticeMethod with body rates p, q, r about the reference "
+        "point, central differences (morphdrone aero rates)",
+        "alpha_deg": [float(a) for a in alphas_deg],
+        "beta_deg": 0.0,
+        "step": float(step),
+        "reference": {"chord": geo.c_ref, "span": geo.b_ref, "point": "the model's reference"},
+    }
+    if at0 is not None:
+        source["vlm_at_alpha_0"] = {
+            "Cl_p": float(at0.loc["p", "Cl"]), "Cm_q": float(at0.loc["q", "Cm"]),
+            "Cn_r": float(at0.loc["r", "Cn"]), "CL_q": float(at0.loc["q", "CL"]),
+            "CY_r": float(at0.loc["r", "CY"]), "Cn_p": float(at0.loc["p", "Cn"]),
+            "Cl_r": float(at0.loc["r", "Cl"]),
+        }  # fmt: skip
+    return rates, source
+
+
+def geometry_of_model(body: str, aspect_ratio: float | None) -> BodyGeometry:
+    """The database geometry of a shipped body kind: "fuselage", or "wing" with an aspect ratio."""
+    if body == "fuselage":
+        return fuselage_geometry()
+    if body == "wing":
+        if aspect_ratio is None:
+            raise ValueError("a wing model needs its aspect ratio to rebuild its geometry")
+        return wing_geometry(float(aspect_ratio))
+    raise ValueError(f"body {body!r}: rate terms are identified for the project's own geometries "
+                     "only ('fuselage', 'wing' with an aspect ratio)")  # fmt: skip
+
+
+def add_rate_terms(model, geo: BodyGeometry | None = None):
+    """The model (an `AeroModel`) with its rate block identified from its geometry."""
+    geo = geo or geometry_of_model(model.body, model.aspect_ratio)
+    model.rates, model.rate_source = rate_terms(geo)
+    return model

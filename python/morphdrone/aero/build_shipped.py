@@ -3,7 +3,8 @@
     PYTHONPATH=python python -m morphdrone.aero.build_shipped [--keep-databases DIR]
 
 builds the databases of every body (`morphdrone aero build`), fits each one
-(`morphdrone aero fit`) and writes fuselage.yaml and wing_ar<AR>.yaml. About ten seconds.
+(`morphdrone aero fit`), identifies each body's rate-damping terms (`morphdrone aero rates`: VLM
+with body rates) and writes fuselage.yaml and wing_ar<AR>.yaml. About a minute.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import tempfile
 from importlib import resources
 from pathlib import Path
 
-from morphdrone.aero.build import body_list, build_all, database_name
+from morphdrone.aero.build import add_rate_terms, body_list, build_all, database_name
 from morphdrone.aero.fit import fit_database, format_metrics
 from morphdrone.aero.models import SHIPPED_PACKAGE, shipped_name
 
@@ -50,6 +51,7 @@ def build_shipped(out_dir: Path | None = None, database_dir: Path | None = None)
                 source_info=source_info(geo),
             )
             model.source["database"] = f"morphdrone aero build ({database_name(geo)})"
+            add_rate_terms(model, geo)
             target = out_dir / shipped_name(geo.body, geo.aspect_ratio)
             model.to_yaml(target)
             print(f"{target.name}\n{format_metrics(model)}")

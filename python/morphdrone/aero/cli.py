@@ -1,4 +1,5 @@
-"""`morphdrone aero build | fit | plot`: the aerodynamic database, its identification, plots.
+"""`morphdrone aero build | fit | rates | plot`: the aerodynamic database, its identification,
+the rate-damping terms, plots.
 
 Results go to stdout, logs and progress to stderr; bad input exits with code 2 and a one-line
 error. `add_parser(subparsers)` registers the command in the top-level `morphdrone` CLI;
@@ -74,6 +75,24 @@ def _fit(args) -> int:
     return 0
 
 
+def _rates(args) -> int:
+    from morphdrone.aero.build import add_rate_terms
+    from morphdrone.aero.models import AeroModelError, load_model
+
+    try:
+        model = load_model(args.model)
+        add_rate_terms(model)
+    except (AeroModelError, ValueError) as err:
+        raise _BadInput(f"{args.model}: {err}") from err
+    out = args.output or args.model
+    model.to_yaml(out)
+    d = model.rate_derivatives(0.0)
+    print(f"{model.body}: rate_damping {model.rate_damping}; at alpha 0: C_l_p {d['Cl_p']:+.4f}, "
+          f"C_m_q {d['Cm_q']:+.4f}, C_n_r {d['Cn_r']:+.4f}, C_L_q {d['CL_q']:+.4f}")  # fmt: skip
+    print(f"wrote {out}", file=sys.stderr)
+    return 0
+
+
 def _plot(args) -> int:
     from morphdrone.aero.database import AeroDatabaseError, read_database
     from morphdrone.aero.models import AeroModelError, load_model
@@ -145,6 +164,16 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "whole basis)",
     )
     f.set_defaults(func=_fit)
+
+    r = sub.add_parser("rates", help="identify a model's rate-damping terms (VLM with body "
+                       "rates) and write them into its rates block",
+                       formatter_class=HelpFormatter)  # fmt: skip
+    r.add_argument("model", type=Path, help="model YAML of the project's fuselage or of a "
+                   "wing (its body and aspect ratio select the geometry of morphdrone aero "
+                   "build)")  # fmt: skip
+    r.add_argument("-o", "--output", type=Path, default=None,
+                   help="model YAML to write (default: the input, in place)")  # fmt: skip
+    r.set_defaults(func=_rates)
 
     p = sub.add_parser("plot", help="fitted surfaces against data points",
                        formatter_class=HelpFormatter)  # fmt: skip

@@ -1,6 +1,11 @@
 """Fitted aerodynamic models: the coefficients of the six functions on the product basis of
 `morphdrone.aero.basis`, their validity box and how well they fit, stored as YAML
-(``format: morphdrone-aero-model/1``). Shipped models live in ``morphdrone/aero/data``."""
+(``format: morphdrone-aero-model/1``). Shipped models live in ``morphdrone/aero/data``.
+
+An optional ``rates`` block holds the body's rate-damping terms (`morphdrone.aero.rate_basis`:
+C_l_p, C_m_q, C_n_r... in the nondimensional rates p b/2V, q c/2V, r b/2V about the body's
+reference point, FRD). A file without it (older files, the paper's tables) has no rate terms:
+its coefficients do not depend on the body's rotation, and ``rate_damping: none`` says so."""
 
 from __future__ import annotations
 
@@ -14,7 +19,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from morphdrone.aero import basis
+from morphdrone.aero import basis, rate_basis
 from morphdrone.aero.conventions import COEFFICIENTS
 
 FORMAT = "morphdrone-aero-model/1"
@@ -34,22 +39,50 @@ class AeroModel:
     validity: dict[str, list[float]] = field(default_factory=dict)  # alpha_deg, beta_deg, reynolds
     fit_metrics: dict[str, dict[str, float]] = field(default_factory=dict)
     source: dict[str, Any] = field(default_factory=dict)
+    rates: dict[str, np.ndarray] | None = None  # each (N_RATE,), rate_basis.TERMS order
+    rate_source: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def rate_damping(self) -> str:
+        """The kind of rate damping: "vlm" when the model has rate terms (identified from the
+        VLM with body rates), "none" when it has none (its coefficients ignore the rotation)."""
+        return "none" if self.rates is None else "vlm"
+
+    def rate_matrix(self) -> np.ndarray:
+        """(6, N_RATE), rows CD, CL, CY, Cl, Cm, Cn; zeros for a model without rate terms."""
+        if self.rates is None:
+            return np.zeros((6, rate_basis.N_RATE))
+        return np.stack([np.asarray(self.rates[k], dtype=float) for k in COEFFICIENTS])
+
+    def rate_derivatives(self, alpha_deg: float = 0.0) -> dict[str, float]:
+        """The stability derivatives in the nondimensional rates at an angle of attack, e.g.
+        {"Cl_p": ..., "Cm_q": ..., "Cn_r": ...} (zeros without rate terms)."""
+        E = self.rate_matrix()
+        s = float(np.sin(np.radians(alpha_deg)))
+        return {f"{k}_{r}": float(E[i, j] + E[i, j + 3] * s)
+                for i, k in enumerate(COEFFICIENTS) for j, r in enumerate("pqr")}  # fmt: skip
 
     def coefficient_matrix(self) -> np.ndarray:
         """(6, N_BASIS), rows CD, CL, CY, Cl, Cm, Cn."""
         return np.stack([np.asarray(self.coefficients[k], dtype=float) for k in COEFFICIENTS])
 
-    def evaluate(self, alpha_deg, beta_deg, reynolds) -> dict[str, np.ndarray]:
-        """The six coefficients at (broadcast) points; angles in degrees."""
-        a, b, re = np.broadcast_arrays(
-            np.asarray(alpha_deg, float), np.asarray(beta_deg, float), np.asarray(reynolds, float)
+    def evaluate(self, alpha_deg, beta_deg, reynolds, p_hat=0.0, q_hat=0.0,
+                 r_hat=0.0) -> dict[str, np.ndarray]:  # fmt: skip
+        """The six coefficients at (broadcast) points; angles in degrees, the nondimensional
+        body rates p b/2V, q c/2V, r b/2V (FRD; default zero)."""
+        a, b, re, ph, qh, rh = np.broadcast_arrays(
+            *[np.asarray(x, float) for x in (alpha_deg, beta_deg, reynolds, p_hat, q_hat, r_hat)]
         )
         phi = basis.design_matrix(np.radians(a), np.radians(b), re)
         values = phi @ self.coefficient_matrix().T
-        return {k: values[..., i] for i, k in enumerate(COEFFICIENTS)}
+        out = {k: values[..., i] for i, k in enumerate(COEFFICIENTS)}
+        if self.rates is not None:
+            rate = rate_basis.evaluate(self.rate_matrix(), np.sin(np.radians(a)), ph, qh, rh)
+            out = {k: out[k] + rate[i] for i, k in enumerate(COEFFICIENTS)}
+        return out
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        out = {
             "format": FORMAT,
             "body": self.body,
             "aspect_ratio": None if self.aspect_ratio is None else float(self.aspect_ratio),
@@ -65,7 +98,18 @@ class AeroModel:
             "validity": {k: [float(x) for x in v] for k, v in self.validity.items()},
             "fit_metrics": _plain(self.fit_metrics),
             "source": _plain(self.source),
+            "rate_damping": self.rate_damping,
         }
+        if self.rates is not None:
+            out["rates"] = {
+                "terms": list(rate_basis.TERMS),
+                "rates": RATES_TEXT,
+                "coefficients": {
+                    k: [float(x) for x in np.asarray(self.rates[k], float)] for k in COEFFICIENTS
+                },
+                "source": _plain(self.rate_source),
+            }
+        return out
 
     def to_yaml(self, path=None) -> str:
         text = yaml.safe_dump(self.to_dict(), sort_keys=False, default_flow_style=None, width=100)
@@ -99,6 +143,7 @@ class AeroModel:
                     f"{name}: coefficients.{k} must be {basis.N_BASIS} finite numbers"
                 )
             coeffs[k] = row
+        rates, rate_source = _parse_rates(d, name)
         ar = d.get("aspect_ratio")
         return cls(
             body=str(d.get("body", "")),
@@ -107,6 +152,8 @@ class AeroModel:
             validity={k: [float(x) for x in v] for k, v in (d.get("validity") or {}).items()},
             fit_metrics=d.get("fit_metrics") or {},
             source=d.get("source") or {},
+            rates=rates,
+            rate_source=rate_source,
         )
 
     @classmethod
@@ -122,6 +169,31 @@ class AeroModel:
                 raise AeroModelError(f"{path}: not valid YAML ({err})") from err
             return cls.from_dict(data, str(path))
         return cls.from_dict(yaml.safe_load(source))
+
+
+RATES_TEXT = "p b/2V, q c/2V, r b/2V with p, q, r the body rates in its FRD aero frame"
+
+
+def _parse_rates(d: dict[str, Any], name: str):
+    """(rates, source) of a model file's optional rates block; (None, {}) without it."""
+    rd = d.get("rates")
+    if rd is None:
+        if d.get("rate_damping", "none") != "none":
+            raise AeroModelError(f"{name}: rate_damping {d.get('rate_damping')!r} but no rates "
+                                 "block")  # fmt: skip
+        return None, {}
+    if not isinstance(rd, dict) or rd.get("terms") != list(rate_basis.TERMS):
+        raise AeroModelError(f"{name}: rates.terms must be {list(rate_basis.TERMS)}")
+    rates = {}
+    coeffs = rd.get("coefficients") or {}
+    for k in COEFFICIENTS:
+        row = np.asarray(coeffs.get(k, []), dtype=float)
+        if row.shape != (rate_basis.N_RATE,) or not np.all(np.isfinite(row)):
+            raise AeroModelError(
+                f"{name}: rates.coefficients.{k} must be {rate_basis.N_RATE} finite numbers"
+            )
+        rates[k] = row
+    return rates, rd.get("source") or {}
 
 
 def _plain(x):
@@ -194,7 +266,10 @@ def _parsed_shipped(name: str) -> AeroModel:
 
 def as_description(model: AeroModel):
     """The model as the multibody description's AeroModelCoefficients."""
-    from morphdrone.model.description import AeroModelCoefficients
+    from morphdrone.model.description import RateAeroModelCoefficients
 
     name = model.body if model.aspect_ratio is None else f"{model.body}_ar{model.aspect_ratio:g}"
-    return AeroModelCoefficients(coefficients=model.coefficient_matrix().copy(), name=name)
+    return RateAeroModelCoefficients(
+        coefficients=model.coefficient_matrix().copy(), name=name,
+        rate_coefficients=None if model.rates is None else model.rate_matrix(),
+    )  # fmt: skip

@@ -91,6 +91,14 @@ class AeroModelCoefficients:
 
 
 @dataclass
+class RateAeroModelCoefficients(AeroModelCoefficients):
+    """Plus the body's rate-damping terms (6, morphdrone.aero.rate_basis.N_RATE) in the
+    nondimensional rates of its own angular velocity in its aero frame; None: no rate terms."""
+
+    rate_coefficients: np.ndarray | None = None
+
+
+@dataclass
 class AeroBody:
     name: str  # "fuselage", "right_wing", "left_wing"
     link: str  # "base", "right_wing" or "left_wing" (the last link of that wing's chain)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..aero.rate_basis import N_RATE
 from .description import N_BASIS, Inertia, ModelDescription, Placement
 
 N_AERO_BODIES = 3
@@ -66,7 +67,8 @@ def _fields(joints_per_wing: int) -> list[tuple[str, int]]:
         for j in range(joints_per_wing):
             f += joint_fields(f"{side}.joint{j}")
     for b in range(N_AERO_BODIES):
-        f += [*aero_frame_fields(f"aero{b}"), (f"aero{b}.coefficients", 6 * N_BASIS)]
+        f += [*aero_frame_fields(f"aero{b}"), (f"aero{b}.coefficients", 6 * N_BASIS),
+              (f"aero{b}.rate_coefficients", 6 * N_RATE)]  # fmt: skip
     return f + PROPELLER_FIELDS
 
 
@@ -188,6 +190,11 @@ def pack(description: ModelDescription, environment: Environment | None = None) 
             p + ".coefficients",
             np.asarray(body.model.coefficients, dtype=float).reshape(6, N_BASIS),
         )
+        # a body model without rate terms (older files, the paper's tables): no rate damping
+        rates = getattr(body.model, "rate_coefficients", None)
+        if rates is None:
+            rates = np.zeros((6, N_RATE))
+        put(p + ".rate_coefficients", np.asarray(rates, dtype=float).reshape(6, N_RATE))
     prop = description.propulsion
     rot, tr = _placement_entries(prop.frame)
     put("propeller.rotation", rot)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from ..aero import basis
+from ..aero import basis, rate_basis
 from .parameters import N_AERO_BODIES, N_COLLISION_POINTS_PER_BODY, ParameterLayout
 
 SX = ca.SX
@@ -205,14 +205,23 @@ class SymbolicModel:
         return _rotation(self.P(pre + ".rotation")), self.P(pre + ".translation")
 
     def aero_relative_velocities(self, R_links, v_links, w_links):
-        """Velocity of each aerodynamic frame relative to the air, in its FRD coordinates."""
+        """Velocity of each aerodynamic frame relative to the air, in its FRD coordinates.
+
+        Also keeps each body's angular velocity in its aero frame (`aero_body_rates`) for the
+        rate terms of `aero_coefficients`: the knot and the model functions both compute the air
+        velocities from the link velocities before the coefficients."""
         wind = self.P("wind")
         out = []
         for b, li in enumerate(self.aero_links):
             Ra, pa = self.aero_frame(b)
             v_frame = v_links[li] + ca.cross(w_links[li], pa)
             out.append(Ra.T @ (v_frame - R_links[li].T @ wind))
+        self._aero_body_rates = self.aero_body_rates(w_links)
         return out
+
+    def aero_body_rates(self, w_links):
+        """Angular velocity of each aerodynamic body in its FRD aero frame (its link's)."""
+        return [self.aero_frame(b)[0].T @ w_links[li] for b, li in enumerate(self.aero_links)]
 
     @staticmethod
     def _flow_angles(va):
@@ -234,17 +243,36 @@ class SymbolicModel:
     def aero_coefficient_matrix(self, b):
         return ca.reshape(self.P(f"aero{b}.coefficients"), basis.N_BASIS, 6).T
 
-    def aero_coefficients(self, b, va, s=None):
-        """(C_D, C_L, C_Y, C_l, C_m, C_n) of body b at relative air velocity va (FRD). The joint
-        positions s are an input for variants whose coefficients depend on them (control surfaces);
-        the morphing variants' bodies do not use them."""
+    def aero_coefficients(self, b, va, s=None, w=None):
+        """(C_D, C_L, C_Y, C_l, C_m, C_n) of body b at relative air velocity va (FRD) and body
+        rates w (its angular velocity in its FRD aero frame; by default the one of the last
+        `aero_relative_velocities`): the basis part plus the rate terms of
+        `morphdrone.aero.rate_basis` in p b/2V, q c/2V, r b/2V. The joint positions s are an input
+        for variants whose coefficients depend on them (control surfaces); the morphing variants'
+        bodies do not use them."""
+        if w is None:
+            rates = getattr(self, "_aero_body_rates", None)
+            if rates is None:
+                raise ValueError(f"body {b}'s coefficients need its body rates: call "
+                                 "aero_relative_velocities first or pass w")  # fmt: skip
+            w = rates[b]
         cos_a, sin_a, cos_b, sin_b, speed2 = self._flow_angles(va)
-        reynolds = self.P("air_density") * ca.sqrt(speed2) * self.P(f"aero{b}.chord")
+        speed = ca.sqrt(speed2)
+        pre = f"aero{b}"
+        reynolds = self.P("air_density") * speed * self.P(pre + ".chord")
         reynolds = reynolds / self.P("air_viscosity")
         re_term = (reynolds - basis.REYNOLDS_OFFSET) ** basis.REYNOLDS_EXPONENT
         A = self.aero_coefficient_matrix(b)
         rows = [A[r, :] for r in range(6)]
-        return ca.vertcat(*basis.evaluate(rows, cos_a, sin_a, cos_b, sin_b, re_term))
+        clean = basis.evaluate(rows, cos_a, sin_a, cos_b, sin_b, re_term)
+        E = ca.reshape(self.P(pre + ".rate_coefficients"), rate_basis.N_RATE, 6).T
+        half_over_speed = 0.5 / speed
+        span, chord = self.P(pre + ".span"), self.P(pre + ".chord")
+        rate = rate_basis.evaluate(
+            [E[r, :] for r in range(6)], sin_a, w[0] * span * half_over_speed,
+            w[1] * chord * half_over_speed, w[2] * span * half_over_speed,
+        )  # fmt: skip
+        return ca.vertcat(*[clean[r] + rate[r] for r in range(6)])
 
     def aero_angles(self, va):
         """(alpha, beta) in radians: alpha = atan2(w, u), beta = asin(v / |V|)."""

@@ -74,3 +74,23 @@ source:
     htail: {chord: 0.1, half_span: 0.12, le_x: 0.62, incidence_deg: -3.0}
     vtail: {chord: 0.13, height: 0.14, le_x: 0.62}
     flank_height: 0.07192500000000002
+rate_damping: vlm
+rates:
+  terms: [p, q, r, p*sin(a), q*sin(a), r*sin(a)]
+  rates: p b/2V, q c/2V, r b/2V with p, q, r the body rates in its FRD aero frame
+  coefficients:
+    CD: [0.0, 0.009100262348679132, 0.0, 0.0, 0.12639174550714338, 0.0]
+    CL: [0.0, 1.5915335012957084, 0.0, 0.0, -0.012001586898697139, 0.0]
+    CY: [-1.0113826248526672, 0.0, 5.118328136871305, -0.1006821341068359, 0.0, 0.6948381797384819]
+    Cl: [-2.9257203803767333, 0.0, 3.8283758562209687, -0.07622677766838747, 0.0, 2.807049172207447]
+    Cm: [0.0, -0.6282418736144166, 0.0, 0.0, -0.0005720225591870566, 0.0]
+    Cn: [3.013902224134255, 0.0, -15.811577142263834, -2.37441957785903, 0.0, -2.7612281798635707]
+  source:
+    tool: AeroSandbox VortexLatticeMethod with body rates p, q, r about the reference point, central differences
+      (morphdrone aero rates)
+    alpha_deg: [-8.0, -4.0, 0.0, 4.0, 8.0]
+    beta_deg: 0.0
+    step: 0.02
+    reference: {chord: 0.75, span: 0.1, point: the model's reference}
+    vlm_at_alpha_0: {Cl_p: -2.9400299542228643, Cm_q: -0.6313145778769329, Cn_r: -15.88891089304142, CL_q: 1.5927689624223673,
+      CY_r: 5.143361661925347, Cn_p: 3.0286430916247102, Cl_r: 3.8471002795776115}

@@ -62,3 +62,23 @@ source:
   neuralfoil: 0.3.3
   reference_point: 'wing: centroid at mid-span, 0.172 c behind the leading edge'
   reference: {area: 0.04000000000000001, chord: 0.2, span: 0.2}
+rate_damping: vlm
+rates:
+  terms: [p, q, r, p*sin(a), q*sin(a), r*sin(a)]
+  rates: p b/2V, q c/2V, r b/2V with p, q, r the body rates in its FRD aero frame
+  coefficients:
+    CD: [0.0, -2.482534153247273e-17, 0.0, 0.0, 1.8963882936698602, 0.0]
+    CL: [0.0, 1.222496995691698, 0.0, 0.0, -6.14592554126472e-16, 0.0]
+    CY: [-4.892195673027355e-32, 0.0, 0.0, -1.1071636624307602e-17, 0.0, 0.0]
+    Cl: [-0.10205422570628371, 0.0, -2.6376925378252276e-17, 1.1587630447592858e-15, 0.0, 0.19705400743994936]
+    Cm: [0.0, -0.2939918817818587, 0.0, 0.0, -1.199637389304556e-15, 0.0]
+    Cn: [-2.3273757686693182e-17, 0.0, 0.0, -0.14319669535981452, 0.0, 0.0]
+  source:
+    tool: AeroSandbox VortexLatticeMethod with body rates p, q, r about the reference point, central differences
+      (morphdrone aero rates)
+    alpha_deg: [-8.0, -4.0, 0.0, 4.0, 8.0]
+    beta_deg: 0.0
+    step: 0.02
+    reference: {chord: 0.2, span: 0.2, point: the model's reference}
+    vlm_at_alpha_0: {Cl_p: -0.10255336858023996, Cm_q: -0.2954297835617881, Cn_r: 0.0, CL_q: 1.2410339184035328,
+      CY_r: 0.0, Cn_p: -1.7536254999638538e-17, Cl_r: 2.4132155947049377e-17}

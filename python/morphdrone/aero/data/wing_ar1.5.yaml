@@ -63,3 +63,23 @@ source:
   neuralfoil: 0.3.3
   reference_point: 'wing: centroid at mid-span, 0.172 c behind the leading edge'
   reference: {area: 0.06000000000000001, chord: 0.2, span: 0.30000000000000004}
+rate_damping: vlm
+rates:
+  terms: [p, q, r, p*sin(a), q*sin(a), r*sin(a)]
+  rates: p b/2V, q c/2V, r b/2V with p, q, r the body rates in its FRD aero frame
+  coefficients:
+    CD: [0.0, 1.4895204919483638e-16, 0.0, 0.0, 2.2863021186603865, 0.0]
+    CL: [0.0, 1.5777258716301215, 0.0, 0.0, 1.5301778719405237e-14, 0.0]
+    CY: [-7.321067468438823e-33, 0.0, 0.0, -1.1086458425769093e-17, 0.0, 0.0]
+    Cl: [-0.15124536284584025, 0.0, 0.0, -3.9643189589087336e-16, 0.0, 0.2731496797651974]
+    Cm: [0.0, -0.30009751209386987, 0.0, 0.0, -2.1569834832323294e-16, 0.0]
+    Cn: [-3.1031676915590914e-17, 0.0, 0.0, -0.2129643397687088, 0.0, 0.0]
+  source:
+    tool: AeroSandbox VortexLatticeMethod with body rates p, q, r about the reference point, central differences
+      (morphdrone aero rates)
+    alpha_deg: [-8.0, -4.0, 0.0, 4.0, 8.0]
+    beta_deg: 0.0
+    step: 0.02
+    reference: {chord: 0.2, span: 0.30000000000000004, point: the model's reference}
+    vlm_at_alpha_0: {Cl_p: -0.1519850974777083, Cm_q: -0.301565276251767, Cn_r: 0.0, CL_q: 1.6000741458791194,
+      CY_r: 0.0, Cn_p: -2.6056504773304033e-17, Cl_r: 3.345118810125779e-17}

@@ -63,3 +63,23 @@ source:
   neuralfoil: 0.3.3
   reference_point: 'wing: centroid at mid-span, 0.172 c behind the leading edge'
   reference: {area: 0.08000000000000002, chord: 0.2, span: 0.4}
+rate_damping: vlm
+rates:
+  terms: [p, q, r, p*sin(a), q*sin(a), r*sin(a)]
+  rates: p b/2V, q c/2V, r b/2V with p, q, r the body rates in its FRD aero frame
+  coefficients:
+    CD: [0.0, -1.4895204919483638e-16, 0.0, 0.0, 2.521404802483506, 0.0]
+    CL: [0.0, 1.8534932071007435, 0.0, 0.0, -1.3158584171682156e-14, 0.0]
+    CY: [1.8087343157319444e-33, 0.0, 0.0, -1.1110108781603325e-17, 0.0, 0.0]
+    Cl: [-0.19749854694675584, 0.0, -2.482534153247273e-17, -2.131375460143727e-15, 0.0, 0.3353314188780135]
+    Cm: [0.0, -0.2919247993310443, 0.0, 0.0, -1.7856671484475862e-15, 0.0]
+    Cn: [-2.172217384091364e-17, 0.0, 0.0, -0.2801014123664056, 0.0, 0.0]
+  source:
+    tool: AeroSandbox VortexLatticeMethod with body rates p, q, r about the reference point, central differences
+      (morphdrone aero rates)
+    alpha_deg: [-8.0, -4.0, 0.0, 4.0, 8.0]
+    beta_deg: 0.0
+    step: 0.02
+    reference: {chord: 0.2, span: 0.4, point: the model's reference}
+    vlm_at_alpha_0: {Cl_p: -0.19846450393327872, Cm_q: -0.2933525910986933, Cn_r: 0.0, CL_q: 1.8781395762567372,
+      CY_r: 0.0, Cn_p: -3.4501119764174e-17, Cl_r: 4.1066254878250336e-17}

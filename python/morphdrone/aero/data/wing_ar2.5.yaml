@@ -63,3 +63,23 @@ source:
   neuralfoil: 0.3.3
   reference_point: 'wing: centroid at mid-span, 0.172 c behind the leading edge'
   reference: {area: 0.1, chord: 0.2, span: 0.5}
+rate_damping: vlm
+rates:
+  terms: [p, q, r, p*sin(a), q*sin(a), r*sin(a)]
+  rates: p b/2V, q c/2V, r b/2V with p, q, r the body rates in its FRD aero frame
+  coefficients:
+    CD: [0.0, -3.723801229870909e-16, 0.0, 0.0, 2.665548166784688, 0.0]
+    CL: [0.0, 2.074200267970983, 0.0, 0.0, -2.0738559005908646e-14, 0.0]
+    CY: [-1.1196926716435846e-32, 0.0, 0.0, -1.1107867432259545e-17, 0.0, 0.0]
+    Cl: [-0.24026193701535664, 0.0, 2.2342807379225456e-16, 6.845221556376571e-17, 0.0, 0.3868034219798966]
+    Cm: [0.0, -0.27983473244136675, 0.0, 0.0, -9.142064242631271e-15, 0.0]
+    Cn: [-5.275385075650455e-17, 0.0, 0.0, -0.34401008048904413, 0.0, 0.0]
+  source:
+    tool: AeroSandbox VortexLatticeMethod with body rates p, q, r about the reference point, central differences
+      (morphdrone aero rates)
+    alpha_deg: [-8.0, -4.0, 0.0, 4.0, 8.0]
+    beta_deg: 0.0
+    step: 0.02
+    reference: {chord: 0.2, span: 0.5, point: the model's reference}
+    vlm_at_alpha_0: {Cl_p: -0.2414370479224669, Cm_q: -0.2812033922064762, Cn_r: 0.0, CL_q: 2.1002556177731857,
+      CY_r: 0.0, Cn_p: -4.2440364463785156e-17, Cl_r: 4.7369757262691085e-17}

@@ -62,3 +62,23 @@ source:
   neuralfoil: 0.3.3
   reference_point: 'wing: centroid at mid-span, 0.172 c behind the leading edge'
   reference: {area: 0.12000000000000002, chord: 0.2, span: 0.6000000000000001}
+rate_damping: vlm
+rates:
+  terms: [p, q, r, p*sin(a), q*sin(a), r*sin(a)]
+  rates: p b/2V, q c/2V, r b/2V with p, q, r the body rates in its FRD aero frame
+  coefficients:
+    CD: [0.0, 2.2342807379225456e-16, 0.0, 0.0, 2.7539588910683896, 0.0]
+    CL: [0.0, 2.254691846508777, 0.0, 0.0, 1.9162680661994613e-14, 0.0]
+    CY: [1.4642134936877647e-33, 0.0, 0.0, -1.1078252974881916e-17, 0.0, 0.0]
+    Cl: [-0.27948705128373647, 0.0, 3.103167691559091e-18, -1.3690443112753142e-16, 0.0, 0.43009622023652117]
+    Cm: [0.0, -0.26718512150795276, 0.0, 0.0, 7.247070534074649e-15, 0.0]
+    Cn: [-2.172217384091364e-17, 0.0, 0.0, -0.4044500416575682, 0.0, 0.0]
+  source:
+    tool: AeroSandbox VortexLatticeMethod with body rates p, q, r about the reference point, central differences
+      (morphdrone aero rates)
+    alpha_deg: [-8.0, -4.0, 0.0, 4.0, 8.0]
+    beta_deg: 0.0
+    step: 0.02
+    reference: {chord: 0.2, span: 0.6000000000000001, point: the model's reference}
+    vlm_at_alpha_0: {Cl_p: -0.28085401055510273, Cm_q: -0.2684919125644214, Cn_r: 0.0, CL_q: 2.281611398420011,
+      CY_r: 0.0, Cn_p: -4.948576982388645e-17, Cl_r: 5.267159594380223e-17}

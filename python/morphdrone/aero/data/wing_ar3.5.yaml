@@ -63,3 +63,23 @@ source:
   neuralfoil: 0.3.3
   reference_point: 'wing: centroid at mid-span, 0.172 c behind the leading edge'
   reference: {area: 0.14, chord: 0.2, span: 0.7000000000000001}
+rate_damping: vlm
+rates:
+  terms: [p, q, r, p*sin(a), q*sin(a), r*sin(a)]
+  rates: p b/2V, q c/2V, r b/2V with p, q, r the body rates in its FRD aero frame
+  coefficients:
+    CD: [0.0, -1.737773907273091e-16, 0.0, 0.0, 2.807222580894015, 0.0]
+    CL: [0.0, 2.4048873061436806, 0.0, 0.0, -5.1846397514771616e-15, 0.0]
+    CY: [-5.9429841802621034e-33, 0.0, 0.0, -1.1028518764375824e-17, 0.0, 0.0]
+    Cl: [-0.31536259286590196, 0.0, 1.8619006149354546e-16, -2.67702333672396e-15, 0.0, 0.4670651557454065]
+    Cm: [0.0, -0.2551211672403973, 0.0, 0.0, -2.962651286558378e-15, 0.0]
+    Cn: [-5.585701844806364e-17, 0.0, 0.0, -0.46139361480921603, 0.0, 0.0]
+  source:
+    tool: AeroSandbox VortexLatticeMethod with body rates p, q, r about the reference point, central differences
+      (morphdrone aero rates)
+    alpha_deg: [-8.0, -4.0, 0.0, 4.0, 8.0]
+    beta_deg: 0.0
+    step: 0.02
+    reference: {chord: 0.2, span: 0.7000000000000001, point: the model's reference}
+    vlm_at_alpha_0: {Cl_p: -0.3169050178840922, Cm_q: -0.2563689540100501, Cn_r: 0.0, CL_q: 2.4323275029592026,
+      CY_r: 0.0, Cn_p: -5.634399742982926e-17, Cl_r: 5.719898479768799e-17}

@@ -63,3 +63,23 @@ source:
   neuralfoil: 0.3.3
   reference_point: 'wing: centroid at mid-span, 0.172 c behind the leading edge'
   reference: {area: 0.16000000000000003, chord: 0.2, span: 0.8}
+rate_damping: vlm
+rates:
+  terms: [p, q, r, p*sin(a), q*sin(a), r*sin(a)]
+  rates: p b/2V, q c/2V, r b/2V with p, q, r the body rates in its FRD aero frame
+  coefficients:
+    CD: [0.0, -4.220308060520364e-16, 0.0, 0.0, 2.837833873280104, 0.0]
+    CL: [0.0, 2.531728720270302, 0.0, 0.0, -3.6276719476900984e-14, 0.0]
+    CY: [1.8087343157319444e-33, 0.0, 0.0, -1.0965280479020766e-17, 0.0, 0.0]
+    Cl: [-0.34816754340456996, 0.0, 6.82696892143e-17, 1.0105319880348723e-15, 0.0, 0.4990613502720028]
+    Cm: [0.0, -0.24400236429186228, 0.0, 0.0, -4.584821056824884e-16, 0.0]
+    Cn: [-5.585701844806364e-17, 0.0, 0.0, -0.5149348062542919, 0.0, 0.0]
+  source:
+    tool: AeroSandbox VortexLatticeMethod with body rates p, q, r about the reference point, central differences
+      (morphdrone aero rates)
+    alpha_deg: [-8.0, -4.0, 0.0, 4.0, 8.0]
+    beta_deg: 0.0
+    step: 0.02
+    reference: {chord: 0.2, span: 0.8, point: the model's reference}
+    vlm_at_alpha_0: {Cl_p: -0.34987041603949115, Cm_q: -0.24519576946956814, Cn_r: 0.0, CL_q: 2.5594681380644397,
+      CY_r: 0.0, Cn_p: -6.300799539404983e-17, Cl_r: 6.111738851887742e-17}

@@ -63,3 +63,23 @@ source:
   neuralfoil: 0.3.3
   reference_point: 'wing: centroid at mid-span, 0.172 c behind the leading edge'
   reference: {area: 0.18000000000000002, chord: 0.2, span: 0.9}
+rate_damping: vlm
+rates:
+  terms: [p, q, r, p*sin(a), q*sin(a), r*sin(a)]
+  rates: p b/2V, q c/2V, r b/2V with p, q, r the body rates in its FRD aero frame
+  coefficients:
+    CD: [0.0, -1.2412670766236366e-16, 0.0, 0.0, 2.8536020257113544, 0.0]
+    CL: [0.0, 2.6402208326654253, 0.0, 0.0, -1.3000996337290752e-14, 0.0]
+    CY: [-6.890416440883599e-33, 0.0, 0.0, -1.089278805902303e-17, 0.0, 0.0]
+    Cl: [-0.3782012614854607, 0.0, 3.0411043377279093e-16, -1.5098884382626307e-15, 0.0, 0.527079680789366]
+    Cm: [0.0, -0.2338913866962918, 0.0, 0.0, 7.6824069265809e-17, 0.0]
+    Cn: [-8.688869536365455e-17, 0.0, 0.0, -0.565234005241813, 0.0, 0.0]
+  source:
+    tool: AeroSandbox VortexLatticeMethod with body rates p, q, r about the reference point, central differences
+      (morphdrone aero rates)
+    alpha_deg: [-8.0, -4.0, 0.0, 4.0, 8.0]
+    beta_deg: 0.0
+    step: 0.02
+    reference: {chord: 0.2, span: 0.9, point: the model's reference}
+    vlm_at_alpha_0: {Cl_p: -0.38005102775711974, Cm_q: -0.23503533951295708, Cn_r: 0.0, CL_q: 2.668114381880813,
+      CY_r: 0.0, Cn_p: -6.886948037194114e-17, Cl_r: 6.45486443974305e-17}

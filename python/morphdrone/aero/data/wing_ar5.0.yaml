@@ -63,3 +63,23 @@ source:
   neuralfoil: 0.3.3
   reference_point: 'wing: centroid at mid-span, 0.172 c behind the leading edge'
   reference: {area: 0.2, chord: 0.2, span: 1.0}
+rate_damping: vlm
+rates:
+  terms: [p, q, r, p*sin(a), q*sin(a), r*sin(a)]
+  rates: p b/2V, q c/2V, r b/2V with p, q, r the body rates in its FRD aero frame
+  coefficients:
+    CD: [0.0, 4.716814891169819e-16, 0.0, 0.0, 2.8595285220233615, 0.0]
+    CL: [0.0, 2.7340555083873146, 0.0, 0.0, 4.8741917177260975e-14, 0.0]
+    CY: [5.3400727416847884e-33, 0.0, 0.0, -1.0813427063179102e-17, 0.0, 0.0]
+    Cl: [-0.4057522998229148, 0.0, 1.9239639687666365e-16, -3.7633944700596945e-15, 0.0, 0.5518646254043127]
+    Cm: [0.0, -0.22473874391009566, 0.0, 0.0, 1.6871747519529594e-15, 0.0]
+    Cn: [-9.930136612989092e-17, 0.0, 0.0, -0.6124841631016634, 0.0, 0.0]
+  source:
+    tool: AeroSandbox VortexLatticeMethod with body rates p, q, r about the reference point, central differences
+      (morphdrone aero rates)
+    alpha_deg: [-8.0, -4.0, 0.0, 4.0, 8.0]
+    beta_deg: 0.0
+    step: 0.02
+    reference: {chord: 0.2, span: 1.0, point: the model's reference}
+    vlm_at_alpha_0: {Cl_p: -0.4077368170503623, Cm_q: -0.22583793154047926, Cn_r: 0.0, CL_q: 2.7620069882514153,
+      CY_r: 0.0, Cn_p: -7.612679133070412e-17, Cl_r: 6.758392470640562e-17}
