@@ -133,6 +133,11 @@ PYBIND11_MODULE(_core, m) {
       .def_readwrite("max_restoration_iterations", &SolveOptions::max_restoration_iterations)
       .def_readwrite("acceptable_is_success", &SolveOptions::acceptable_is_success)
       .def_readwrite("joint_acceleration_weight", &SolveOptions::joint_acceleration_weight)
+      .def_readwrite("derivative_test", &SolveOptions::derivative_test)
+      .def_readwrite("log_blocking_bounds", &SolveOptions::log_blocking_bounds)
+      .def_readwrite("ldl_factorization", &SolveOptions::ldl_factorization)
+      .def_readwrite("ldl_relaxation", &SolveOptions::ldl_relaxation)
+      .def_readwrite("ldl_dump_kkt", &SolveOptions::ldl_dump_kkt)
       .def_readwrite("ipopt", &SolveOptions::ipopt);
 
   py::class_<Trajectory> traj(m, "Trajectory");

@@ -14,14 +14,17 @@ namespace morphdrone {
 struct LdlStatistics {
   int factorizations = 0;
   double seconds = 0.0;  // analysis, factorisations and solves
+  bool kkt_dumped = false;  // SolveOptions::ldl_dump_kkt: the first matrix is written
 };
 
 // app.OptimizeTNLP(nlp) with the LDL^T solver in place of Ipopt's own linear solvers. The NLP's
-// equality and inequality constraint counts locate the multiplier rows. Throws
-// std::runtime_error when the build has no LDL^T solver.
+// equality and inequality constraint counts locate the multiplier rows; `options` gives the
+// ldl_* fields (checked by solve()). Throws std::runtime_error when the build has no LDL^T
+// solver.
 Ipopt::ApplicationReturnStatus optimize_with_ldl(Ipopt::IpoptApplication& app,
                                                  const Ipopt::SmartPtr<Ipopt::TNLP>& nlp,
                                                  int n_equalities, int n_inequalities,
+                                                 const SolveOptions& options,
                                                  LdlStatistics* statistics = nullptr);
 
 }  // namespace morphdrone

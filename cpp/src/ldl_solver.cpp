@@ -1,14 +1,10 @@
 #include "ldl_solver.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <deque>
 #include <mutex>
-#include <sstream>
 
 #include "IpAlgBuilder.hpp"
 #include "IpStdAugSystemSolver.hpp"
@@ -21,34 +17,21 @@ namespace morphdrone {
 namespace {
 // Static regularisation of the multiplier rows: a multiplier row eliminated before its variables
 // gets this as its pivot, and Ipopt's iterative refinement removes its effect on the step. On
-// bench/bench_options.py (56 solves) 1e-10 needed fewer iterations than 1e-8 (the value of OSQP
-// and Clarabel for convex problems): median / p90 42 / 167 against 46 / 380, with MUMPS 46 / 155.
+// the 56 solves of `bench/bench_replay.py mixed` 1e-10 needed fewer iterations than 1e-8 (the
+// value of OSQP and Clarabel for convex problems): median / p90 42 / 167 against 46 / 380, with
+// MUMPS 46 / 155.
 constexpr double kRegularization = 1e-10;
 
-bool simplicial_requested() {
-  static const bool requested = [] {
-    const char* choice = std::getenv("MORPHDRONE_LDL_FACTOR");
-    return choice != nullptr && std::strcmp(choice, "simplicial") == 0;
-  }();
-  return requested;
-}
-
-// MORPHDRONE_LDL_RELAXATION="a b c d e f" replaces the supernodal relaxation bounds (the fields
-// of SupernodalLdl::Relaxation in order), for comparisons of whole solves.
-SupernodalLdl::Relaxation requested_relaxation() {
+// SolveOptions::ldl_relaxation as SupernodalLdl's bounds (solve() checked its six numbers).
+SupernodalLdl::Relaxation relaxation_of(const std::vector<double>& given) {
   SupernodalLdl::Relaxation r;
-  if (const char* text = std::getenv("MORPHDRONE_LDL_RELAXATION")) {
-    std::istringstream in(text);
-    SupernodalLdl::Relaxation given;
-    if (in >> given.always_merge_columns >> given.small_columns >> given.small_zero_fraction >>
-        given.medium_columns >> given.medium_zero_fraction >> given.large_zero_fraction)
-      r = given;
-    else  // a developers' hook, but a comparison must not run on the defaults unawares
-      std::fprintf(stderr,
-                   "morphdrone: MORPHDRONE_LDL_RELAXATION=\"%s\" ignored; expected six numbers "
-                   "(int int real int real real)\n",
-                   text);
-  }
+  if (given.size() != 6) return r;
+  r.always_merge_columns = static_cast<int>(given[0]);
+  r.small_columns = static_cast<int>(given[1]);
+  r.small_zero_fraction = given[2];
+  r.medium_columns = static_cast<int>(given[3]);
+  r.medium_zero_fraction = given[4];
+  r.large_zero_fraction = given[5];
   return r;
 }
 
@@ -96,15 +79,15 @@ OrderingCache& ordering_cache() {
   return cache;
 }
 
-// Developer hook for bench/cpp/bench_ldl: MORPHDRONE_DUMP_KKT=prefix writes the first matrix
-// this process factors (regularised, lower triangle) to prefix.mtx.
-void dump_once(const Eigen::SparseMatrix<double>& lower) {
-  static const char* prefix = std::getenv("MORPHDRONE_DUMP_KKT");
-  static std::atomic<bool> dumped{false};
-  if (prefix == nullptr || dumped.exchange(true)) return;
-  const std::string path = std::string(prefix) + ".mtx";
+// SolveOptions::ldl_dump_kkt, for bench/cpp/bench_ldl: the matrix (regularised, lower triangle)
+// as prefix.mtx. A diagnostic asked for by name, so a failure to write says so.
+void dump_matrix(const Eigen::SparseMatrix<double>& lower, const std::string& prefix) {
+  const std::string path = prefix + ".mtx";
   std::FILE* out = std::fopen(path.c_str(), "w");
-  if (out == nullptr) return;
+  if (out == nullptr) {
+    std::fprintf(stderr, "morphdrone: ldl_dump_kkt: cannot write %s\n", path.c_str());
+    return;
+  }
   std::fprintf(out, "%%%%MatrixMarket matrix coordinate real symmetric\n%ld %ld %ld\n",
                long(lower.rows()), long(lower.cols()), long(lower.nonZeros()));
   for (int c = 0; c < lower.outerSize(); ++c)
@@ -131,8 +114,14 @@ class ScopeTimer {
 
 }  // namespace
 
-LdlSolver::LdlSolver(int n_equalities, int n_inequalities, LdlStatistics* statistics)
-    : n_equalities_(n_equalities), n_inequalities_(n_inequalities), statistics_(statistics) {}
+LdlSolver::LdlSolver(int n_equalities, int n_inequalities, const SolveOptions& options,
+                     LdlStatistics* statistics)
+    : n_equalities_(n_equalities),
+      n_inequalities_(n_inequalities),
+      statistics_(statistics),
+      relaxation_(relaxation_of(options.ldl_relaxation)),
+      dump_prefix_(options.ldl_dump_kkt),
+      use_simplicial_(options.ldl_factorization == "simplicial") {}
 
 bool LdlSolver::InitializeImpl(const Ipopt::OptionsList&, const std::string&) { return true; }
 
@@ -174,9 +163,8 @@ Ipopt::ESymSolverStatus LdlSolver::InitializeStructure(Ipopt::Index dim, Ipopt::
   }
   values_.assign(nonzeros, 0.0);
   factor_ok_ = false;
-  use_simplicial_ = simplicial_requested();
   if (!use_simplicial_) {
-    supernodal_ = SupernodalLdl(requested_relaxation());
+    supernodal_ = SupernodalLdl(relaxation_);
     std::vector<int> position;
     if (ordering_cache().find(matrix_, position))
       return supernodal_.analyze(matrix_, position) ? Ipopt::SYMSOLVER_SUCCESS
@@ -195,7 +183,10 @@ Ipopt::ESymSolverStatus LdlSolver::factorize() {
   std::fill(a, a + matrix_.nonZeros(), 0.0);
   for (size_t k = 0; k < position_.size(); ++k) a[position_[k]] += values_[k];
   for (int r = first_multiplier_row_; r < dim_; ++r) a[diagonal_[r]] -= kRegularization;
-  dump_once(matrix_);
+  if (!dump_prefix_.empty() && statistics_ != nullptr && !statistics_->kkt_dumped) {
+    statistics_->kkt_dumped = true;  // once per solve: the statistics span its attempts
+    dump_matrix(matrix_, dump_prefix_);
+  }
   factor_ok_ = false;
   if (!use_simplicial_) {
     // fails on an exactly zero or a non-finite pivot
@@ -241,11 +232,12 @@ bool ldl_solver_available() { return true; }
 Ipopt::ApplicationReturnStatus optimize_with_ldl(Ipopt::IpoptApplication& app,
                                                  const Ipopt::SmartPtr<Ipopt::TNLP>& nlp,
                                                  int n_equalities, int n_inequalities,
+                                                 const SolveOptions& options,
                                                  LdlStatistics* statistics) {
   // what OptimizeTNLP does, with Ipopt's "custom" linear solver: our LDL^T behind Ipopt's own
   // assembly of the augmented system (StdAugSystemSolver) and triplet-to-CSR conversion
   Ipopt::SmartPtr<Ipopt::SparseSymLinearSolverInterface> ldl =
-      new LdlSolver(n_equalities, n_inequalities, statistics);
+      new LdlSolver(n_equalities, n_inequalities, options, statistics);
   Ipopt::SmartPtr<Ipopt::SymLinearSolver> linear = new Ipopt::TSymLinearSolver(ldl, nullptr);
   Ipopt::SmartPtr<Ipopt::AugSystemSolver> augmented = new Ipopt::StdAugSystemSolver(*linear);
   Ipopt::SmartPtr<Ipopt::AlgorithmBuilder> builder = new Ipopt::AlgorithmBuilder(augmented);

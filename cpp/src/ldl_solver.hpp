@@ -19,6 +19,7 @@
 
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
+#include <string>
 #include <vector>
 
 #include "ipopt_ldl.hpp"  // LdlStatistics
@@ -32,8 +33,11 @@ namespace morphdrone {
 
 class LdlSolver final : public Ipopt::SparseSymLinearSolverInterface {
  public:
-  // The NLP's equality and inequality constraint counts locate the multiplier rows.
-  LdlSolver(int n_equalities, int n_inequalities, LdlStatistics* statistics = nullptr);
+  // The NLP's equality and inequality constraint counts locate the multiplier rows. `options`
+  // gives SolveOptions' ldl_* fields (factorisation, relaxation, the matrix dump), checked by
+  // solve().
+  LdlSolver(int n_equalities, int n_inequalities, const SolveOptions& options = SolveOptions{},
+            LdlStatistics* statistics = nullptr);
 
   bool InitializeImpl(const Ipopt::OptionsList& options, const std::string& prefix) override;
   Ipopt::ESymSolverStatus InitializeStructure(Ipopt::Index dim, Ipopt::Index nonzeros,
@@ -53,12 +57,14 @@ class LdlSolver final : public Ipopt::SparseSymLinearSolverInterface {
 
   int n_equalities_, n_inequalities_;
   LdlStatistics* statistics_;  // may be null
+  SupernodalLdl::Relaxation relaxation_;
+  std::string dump_prefix_;  // SolveOptions::ldl_dump_kkt
   int dim_ = 0, first_multiplier_row_ = 0;
   std::vector<double> values_;       // Ipopt writes the matrix here (its CSR order)
   std::vector<int> position_;        // Ipopt's entry k -> entry of matrix_
   std::vector<int> diagonal_;        // row -> its diagonal entry in matrix_
   Eigen::SparseMatrix<double> matrix_;  // lower triangle, column major, full diagonal
-  // the supernodal factorisation, unless MORPHDRONE_LDL_FACTOR=simplicial (for comparisons)
+  // the supernodal factorisation, unless SolveOptions::ldl_factorization = "simplicial"
   bool use_simplicial_ = false;
   SupernodalLdl supernodal_;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> ldl_;

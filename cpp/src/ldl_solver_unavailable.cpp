@@ -9,7 +9,7 @@ bool ldl_solver_available() { return false; }
 
 Ipopt::ApplicationReturnStatus optimize_with_ldl(Ipopt::IpoptApplication&,
                                                  const Ipopt::SmartPtr<Ipopt::TNLP>&, int, int,
-                                                 LdlStatistics*) {
+                                                 const SolveOptions&, LdlStatistics*) {
   throw std::runtime_error(
       "linear_solver = \"ldl\": this build of morphdrone has no LDL^T solver (Ipopt's plug-in "
       "headers were not found at build time, see cmake/IpoptPluginHeaders.cmake); use "

@@ -128,8 +128,7 @@ class Nlp : public Ipopt::TNLP {
     ScopedTimer timer{eval_seconds_};
     if (new_x) t_.invalidate();
     t_.hessian(x, obj_factor, lambda, values);
-    static const bool log = std::getenv("MORPHDRONE_BLOCKING_LOG") != nullptr;
-    if (log) log_blocking(x);
+    if (log_blocking_bounds_) log_blocking(x);
     return true;
   }
   bool get_scaling_parameters(Number& obj_scaling, bool& use_x_scaling, Index n,
@@ -175,13 +174,14 @@ class Nlp : public Ipopt::TNLP {
 
   std::vector<double> solution_;
   int max_restoration_ = 0, restoration_run_ = 0;
+  bool log_blocking_bounds_ = false;  // SolveOptions::log_blocking_bounds
   bool restoration_stalled_ = false, cpu_exceeded_ = false;
   double max_cpu_seconds_ = 0.0, cpu_start_ = thread_cpu_seconds();
   double objective_ = 0.0;
   double eval_seconds_ = 0.0;  // wall time in our callbacks (generated functions and assembly)
 
  private:
-  // Developers' diagnostic (MORPHDRONE_BLOCKING_LOG=1): at each new iterate, the bounds that the
+  // SolveOptions::log_blocking_bounds: at each new iterate, the bounds that the
   // last step came within 5 % of, closest first: the ones that cut it short through Ipopt's
   // fraction-to-the-boundary rule. "var kK #I" is knot K's variable I (layout::KnotVariables).
   void log_blocking(const double* x) {
@@ -490,9 +490,6 @@ std::vector<double> initial_guess(Transcription& t, const Model& model, const Sc
     }
     std::fill(x.begin(), x.begin() + t.nx(), 0.0);
   }
-  if (std::getenv("MORPHDRONE_DEBUG"))
-    std::fprintf(stderr, "trim alpha %.4f thrust %.4f dt0 %.4f yaw1 %.4f\n", alpha_trim, thrust,
-                 x[t.time_step_variable(1)], yaw[1]);
   // bank of a coordinated turn, rate-limited both ways so the attitude stays within the
   // angular-rate bound
   std::vector<double> bank(N + 1, 0.0);
@@ -530,9 +527,6 @@ std::vector<double> initial_guess(Transcription& t, const Model& model, const Sc
     const double amax = 0.3 * limits.angular_acceleration, wmax = 0.3 * limits.angular_rate;
     const double delta = offset.cwiseAbs().maxCoeff();
     const double T = std::max({0.4, std::sqrt(6 * delta / amax), 1.5 * delta / wmax});
-    if (std::getenv("MORPHDRONE_DEBUG"))
-      std::fprintf(stderr, "attitude blend: offset %.4f %.4f %.4f over %.2f s\n", offset[0],
-                   offset[1], offset[2], T);
     double time = 0.0;
     for (int k = 0; k <= N; ++k) {
       if (k > 0) time += dt_of(k);
@@ -910,6 +904,32 @@ void validate(const Model& model, const Scenario& sc, const Limits& limits) {
     throw std::invalid_argument("limits: need 0 < time_step_min < time_step_max");
 }
 
+namespace {
+// The diagnostics and LDL^T tuning fields of SolveOptions (problem.hpp).
+void check_diagnostics(const SolveOptions& o) {
+  const std::string& d = o.derivative_test;
+  if (d != "none" && d != "first-order" && d != "second-order" && d != "only-second-order")
+    throw std::invalid_argument("SolveOptions.derivative_test = \"" + d + "\": allowed are none, "
+                                "first-order, second-order, only-second-order");
+  if (o.ldl_factorization != "supernodal" && o.ldl_factorization != "simplicial")
+    throw std::invalid_argument("SolveOptions.ldl_factorization = \"" + o.ldl_factorization +
+                                "\": allowed are supernodal, simplicial");
+  const std::vector<double>& r = o.ldl_relaxation;
+  if (r.empty()) return;
+  bool ok = r.size() == 6;
+  for (size_t i = 0; ok && i < r.size(); ++i) {
+    const bool count = i == 0 || i == 1 || i == 3;  // column counts; the others are fractions
+    ok = std::isfinite(r[i]) && r[i] >= 0 &&
+         (count ? r[i] == std::floor(r[i]) && r[i] <= 1e6 : r[i] <= 1.0);
+  }
+  if (!ok)
+    throw std::invalid_argument(
+        "SolveOptions.ldl_relaxation: expected empty or six numbers (always-merge columns, small "
+        "columns, small zero fraction, medium columns, medium zero fraction, large zero "
+        "fraction): column counts whole numbers >= 0, fractions in [0, 1]");
+}
+}  // namespace
+
 std::string initial_state_infeasibility(const Model& model, const Scenario& scenario,
                                         const Limits& limits) {
   validate(model, scenario, limits);
@@ -927,6 +947,7 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
   if (!(std::isfinite(options.joint_acceleration_weight) && options.joint_acceleration_weight >= 0))
     throw std::invalid_argument("SolveOptions.joint_acceleration_weight must be a finite number "
                                 ">= 0, got " + std::to_string(options.joint_acceleration_weight));
+  check_diagnostics(options);
   // "auto" is ours when built, else MUMPS; any other name is one of Ipopt's linear solvers
   const bool ldl = options.linear_solver == "ldl" ||
                    (options.linear_solver == "auto" && ldl_solver_available());
@@ -960,47 +981,10 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     start = initial_guess(t, model, scenario, limits);
   }
 
-  if (std::getenv("MORPHDRONE_HESSIAN_CHECK")) {  // developers' check with random multipliers
-    const int n = t.n_variables(), m = t.n_constraints();
-    std::vector<double> lam(m), grad(n), gp(n), gm(n), jv(t.jacobian_nnz()), hv(t.hessian_nnz());
-    for (int i = 0; i < m; ++i) lam[i] = std::sin(1.0 + 7.0 * i);
-    auto lag_grad = [&](std::vector<double>& xx, std::vector<double>& g) {
-      t.invalidate();
-      t.objective_gradient(xx.data(), g.data());
-      t.jacobian(xx.data(), jv.data());
-      for (int k = 0; k < t.jacobian_nnz(); ++k)
-        g[t.jacobian_cols()[k]] += lam[t.jacobian_rows()[k]] * jv[k];
-    };
-    std::vector<double> xx = start;
-    t.invalidate();
-    t.hessian(xx.data(), 1.0, lam.data(), hv.data());
-    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
-    for (int k = 0; k < t.hessian_nnz(); ++k) {
-      H(t.hessian_rows()[k], t.hessian_cols()[k]) += hv[k];
-      if (t.hessian_rows()[k] != t.hessian_cols()[k]) H(t.hessian_cols()[k], t.hessian_rows()[k]) += hv[k];
-    }
-    double worst = 0.0;
-    int wi = -1, wj = -1;
-    for (int j = 0; j < n; ++j) {
-      const double h = 1e-6 * std::max(1.0, std::abs(xx[j]));
-      std::vector<double> xp = xx, xm = xx;
-      xp[j] += h;
-      xm[j] -= h;
-      lag_grad(xp, gp);
-      lag_grad(xm, gm);
-      for (int i = 0; i < n; ++i) {
-        double fd = (gp[i] - gm[i]) / (2 * h);
-        double err = std::abs(fd - H(i, j)) / std::max(1.0, std::abs(fd));
-        if (err > worst) { worst = err; wi = i; wj = j; }
-      }
-    }
-    std::fprintf(stderr, "hessian check: worst relative error %.3e at (%d, %d), H %.6e\n", worst, wi, wj,
-                 wi >= 0 ? H(wi, wj) : 0.0);
-    t.invalidate();
-  }
   if (options.print_level >= 5) report_violations(t, start, "start");
   Trajectory result;
-  const int attempts = options.retry ? 2 : 1;
+  // a derivative test checks the start once: no second attempt
+  const int attempts = options.retry && options.derivative_test == "none" ? 2 : 1;
   std::vector<double> best;
   LdlStatistics linear_statistics;  // summed over the attempts
   for (int attempt = 0; attempt < attempts; ++attempt) {
@@ -1015,23 +999,25 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     o.SetStringValue("sb", "yes");  // no banner
     o.SetStringValue("mu_strategy", attempt == 0 ? "adaptive" : "monotone");
     // our physical scaling (Transcription::scaling) rather than Ipopt's gradient-based one: on
-    // bench/bench_options.py it cut the 90th percentile of iterations from 367 to 170
+    // the 56 solves of `bench/bench_replay.py mixed` it cut the 90th percentile of iterations
+    // from 367 to 170
     o.SetStringValue("nlp_scaling_method", "user-scaling");
     o.SetNumericValue("bound_push", 1e-6);
     o.SetNumericValue("bound_frac", 1e-6);
     // Lower the Hessian perturbation by 0.6 rather than 1/3 from one iteration to the next: the
     // first perturbation tried then gives the right inertia more often. On 180 missions of a
-    // paper-preset run (bench/bench_run_options.py) 261 s against 278 s and two more solved;
+    // paper-preset run (bench/bench_replay.py RUN_DIR) 261 s against 278 s and two more solved;
     // 0.95 solved 28 of 100 against 81 (docs/optimiser.md).
     o.SetNumericValue("perturb_dec_fact", 0.6);
     for (const auto& [name, value] : options.ipopt)
       if (const std::string error = set_ipopt_option(*app, name, value); !error.empty())
         throw std::invalid_argument("SolveOptions.ipopt: " + error);
-    if (const char* test = std::getenv("MORPHDRONE_DERIVATIVE_TEST")) {  // developers' check
-      o.SetStringValue("derivative_test", test);
+    if (options.derivative_test != "none") {  // Ipopt's checker at the start, then stop
+      o.SetStringValue("derivative_test", options.derivative_test);
       o.SetNumericValue("derivative_test_tol", 1e-5);
       o.SetNumericValue("derivative_test_perturbation", 1e-7);
       o.SetIntegerValue("max_iter", 0);
+      o.SetIntegerValue("print_level", std::max(options.print_level, 4));  // its findings
     }
     if (app->Initialize() != Ipopt::Solve_Succeeded) {
       result.status_text = "Ipopt initialisation failed (bad option?)";
@@ -1044,6 +1030,7 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     }
     Ipopt::SmartPtr<Nlp> nlp = new Nlp(t, start);
     nlp->max_restoration_ = options.max_restoration_iterations;
+    nlp->log_blocking_bounds_ = options.log_blocking_bounds;
     nlp->max_cpu_seconds_ = options.max_cpu_time;
     const bool warm = attempt == 0 && warm_start &&
                       warm_start->constraint_multipliers.size() == t.n_constraints() &&
@@ -1064,7 +1051,7 @@ Trajectory solve(const Model& model, const Scenario& scenario, const Limits& lim
     }
     Ipopt::ApplicationReturnStatus status =
         ldl ? optimize_with_ldl(*app, nlp, t.n_equalities(), t.n_constraints() - t.n_equalities(),
-                                &linear_statistics)
+                                options, &linear_statistics)
             : app->OptimizeTNLP(nlp);
     result.linear_solver_time = linear_statistics.seconds;
     result.factorizations = linear_statistics.factorizations;

@@ -50,6 +50,15 @@ class SolveOptions:
     time_step_min: float = 1e-3
     time_step_max: float = 0.1
     ipopt: dict = field(default_factory=dict)  # any other Ipopt option by name
+    # Diagnostics and LDL^T tuning for developers (the defaults change nothing; the C++ fields of
+    # the same names in problem.hpp say more). derivative_test: "none", or Ipopt's derivative
+    # checker at the start ("first-order", "second-order", "only-second-order"), which then ends
+    # the solve after 0 iterations.
+    derivative_test: str = "none"
+    log_blocking_bounds: bool = False  # print, per iterate, the bounds that cut the step short
+    ldl_factorization: str = "supernodal"  # or "simplicial" (Eigen's), for comparisons
+    ldl_relaxation: tuple[float, ...] | None = None  # six supernode amalgamation bounds
+    ldl_dump_kkt: str = ""  # path prefix: the solve's first KKT matrix to PREFIX.mtx
 
     def to_dict(self) -> dict:
         """The fields as a dict, for keying stored results. Fields added since stores exist
@@ -59,6 +68,9 @@ class SolveOptions:
             del d["acceptable_is_success"]
         if not d["joint_acceleration_weight"]:
             del d["joint_acceleration_weight"]
+        for name, default in _DIAGNOSTIC_DEFAULTS.items():
+            if d[name] == default:
+                del d[name]
         return d
 
     def validate(self) -> None:
@@ -99,6 +111,7 @@ class SolveOptions:
                 f"SolveOptions.linear_solver = {self.linear_solver!r}: allowed are auto, ldl "
                 "(ours), mumps (Debian's Ipopt) or an HSL/Pardiso solver your Ipopt was built with"
             )
+        self._validate_diagnostics()
         if self.ipopt:  # the compiled core only when there is something to check
             from . import _core
 
@@ -112,6 +125,53 @@ class SolveOptions:
                     "plug-in headers were missing at build time); use 'auto' or 'mumps'"
                 )
 
+    def _validate_diagnostics(self) -> None:
+        tests = ("none", "first-order", "second-order", "only-second-order")
+        if self.derivative_test not in tests:
+            raise ValueError(
+                f"SolveOptions.derivative_test = {self.derivative_test!r}: allowed are "
+                + ", ".join(tests)
+            )
+        if not isinstance(self.log_blocking_bounds, bool):
+            raise ValueError(
+                "SolveOptions.log_blocking_bounds must be true or false, got "
+                f"{self.log_blocking_bounds!r}"
+            )
+        if self.ldl_factorization not in ("supernodal", "simplicial"):
+            raise ValueError(
+                f"SolveOptions.ldl_factorization = {self.ldl_factorization!r}: allowed are "
+                "supernodal, simplicial"
+            )
+        if not isinstance(self.ldl_dump_kkt, str):
+            raise ValueError(
+                f"SolveOptions.ldl_dump_kkt must be a path prefix (text), got {self.ldl_dump_kkt!r}"
+            )
+        r = self.ldl_relaxation
+        if r is None:
+            return
+        ok = isinstance(r, (list, tuple)) and len(r) == 6
+        for i, v in enumerate(r if ok else ()):
+            number = isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v)
+            count = i in (0, 1, 3)  # column counts; the others are fractions
+            ok = ok and number and v >= 0 and (float(v).is_integer() if count else v <= 1)
+        if not ok:
+            raise ValueError(
+                f"SolveOptions.ldl_relaxation = {r!r}: expected None or six numbers (always-merge "
+                "columns, small columns, small zero fraction, medium columns, medium zero "
+                "fraction, large zero fraction): column counts whole numbers >= 0, fractions in "
+                "[0, 1]; the built-in bounds are 1, 4, 0.5, 16, 0.1, 0.05"
+            )
+
+
+# Fields left out of SolveOptions.to_dict at these values: results stored before the fields
+# existed keep their keys.
+_DIAGNOSTIC_DEFAULTS = {
+    "derivative_test": "none",
+    "log_blocking_bounds": False,
+    "ldl_factorization": "supernodal",
+    "ldl_relaxation": None,
+    "ldl_dump_kkt": "",
+}
 
 _ARRAYS = (
     "time", "time_steps", "joint_positions", "joint_velocities", "joint_accelerations",
@@ -407,6 +467,11 @@ def solve(
     opts.acceptable_is_success = bool(options.acceptable_is_success)
     opts.joint_acceleration_weight = float(options.joint_acceleration_weight)
     opts.ipopt = {str(k): str(v) for k, v in options.ipopt.items()}
+    opts.derivative_test = options.derivative_test
+    opts.log_blocking_bounds = bool(options.log_blocking_bounds)
+    opts.ldl_factorization = options.ldl_factorization
+    opts.ldl_relaxation = [float(v) for v in options.ldl_relaxation or ()]
+    opts.ldl_dump_kkt = str(options.ldl_dump_kkt)
     core_sc = core_scenario(scenario)
     lim = limits_of(desc, options)
     ws = warm_start._to_core() if warm_start is not None else None

@@ -96,6 +96,29 @@ struct SolveOptions {
   // they ride their bounds bang-bang and the solver walks the switching knots one per iteration
   // (docs/optimiser.md, "Joint accelerations").
   double joint_acceleration_weight = 0.0;
+
+  // Diagnostics and linear-solver tuning, for developers. The defaults change nothing; each
+  // other value prints diagnostics or changes only how the KKT systems are factored.
+  // "none", or Ipopt's derivative checker at the start point: "first-order", "second-order" or
+  // "only-second-order" (relative tolerance 1e-5, perturbation 1e-7; Ipopt prints its findings,
+  // with print_level raised to at least 4, to stdout; the solve stops after the check: one
+  // attempt, 0 iterations).
+  std::string derivative_test = "none";
+  // At each new iterate, print to stderr the bounds and constraints that the last step came
+  // within 5 % of (the four closest): the ones that cut it short through Ipopt's
+  // fraction-to-the-boundary rule.
+  bool log_blocking_bounds = false;
+  // Our LDL^T: "supernodal" (ours, supernodal_ldl.hpp) or "simplicial" (Eigen's SimplicialLDLT
+  // with the same ordering and pivots, slower), for comparisons.
+  std::string ldl_factorization = "supernodal";
+  // The supernodal relaxed amalgamation: empty for the built-in bounds (1 4 0.5 16 0.1 0.05), or
+  // six numbers in the order of SupernodalLdl::Relaxation: always-merge columns, small columns,
+  // small zero fraction, medium columns, medium zero fraction, large zero fraction.
+  std::vector<double> ldl_relaxation;
+  // A path prefix: write the first KKT matrix our LDL^T factors in this solve (regularised,
+  // lower triangle, Matrix Market) to PREFIX.mtx, for bench/cpp/bench_ldl; "" writes nothing.
+  std::string ldl_dump_kkt;
+
   // Any other Ipopt option, by name, as text; each is set by the type Ipopt registered for it.
   std::map<std::string, std::string> ipopt;
 };
