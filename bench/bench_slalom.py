@@ -133,6 +133,7 @@ def solve_from(start, design, scenario, options, source):
     second.function_time += first.function_time
     second.linear_solver_time += first.linear_solver_time
     second.iterations += first.iterations
+    second.factorizations += first.factorizations
     return second
 
 
