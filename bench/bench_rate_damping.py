@@ -2,12 +2,13 @@
 mass, from the model against a vortex-lattice solve with body rates and a textbook estimate.
 
     PYTHONPATH=python python bench/bench_rate_damping.py [--design URDF] [--speed 10]
-        [--alpha 4] [--twist 0]
+        [--alpha 4] [--twist 0] [--no-rates]
 
 * model: the symbolic model's aerodynamic wrench (the expressions the generated code is made
-  of, with the design's parameters) at small body rates; each body sees the velocity of its
-  aero frame, so rotation about the centre of mass changes the flow at each aero point, but no
-  body sees its own rotation about its own point.
+  of, with the design's parameters, in still air) at small body rates; each body sees the
+  velocity of its aero frame, so rotation about the centre of mass changes the flow at each aero
+  point, and its own rotation about its own point through its model's rate terms (zero for a
+  model without a rates block; `--no-rates` drops them to show their share).
 * VLM: AeroSandbox's vortex lattice of the same surfaces (the wings where the model puts them,
   the fuselage's box, flanks and tails of `aero.build.fuselage_geometry`) with the body rates
   about the centre of mass: per body (the model's superposition) and the whole drone together.
@@ -41,10 +42,11 @@ class ModelWrench:
     model, at base velocity v (FRD), body rates w (FRD), joint positions s."""
 
     def __init__(self, description):
-        from morphdrone.model.parameters import pack
+        from morphdrone.model.parameters import Environment, pack
         from morphdrone.model.symbolic import SymbolicModel
 
-        self.params = pack(description)
+        # still air: the airspeed is the speed of the centre of mass, as in the VLM
+        self.params = pack(description, Environment(wind=(0.0, 0.0, 0.0)))
         jpw = description.joints_per_wing
         sm = SymbolicModel(jpw)
         self.sm = sm
@@ -85,7 +87,6 @@ class ModelWrench:
 def vlm_surfaces(description, geometry, s):
     """AeroSandbox wings (geometry axes, origin at the centre of mass) per body."""
     import aerosandbox as asb
-
     from morphdrone.aero.build import fuselage_geometry
 
     com, frames = geometry(s)
@@ -144,10 +145,15 @@ def main(argv=None) -> int:
     ap.add_argument("--speed", type=float, default=10.0)
     ap.add_argument("--alpha", type=float, default=4.0, help="body angle of attack [deg]")
     ap.add_argument("--twist", type=float, default=0.0, help="joint positions [deg]")
+    ap.add_argument("--no-rates", action="store_true", help="the model without its bodies' rate "
+                    "terms (as with models that have no rates block)")  # fmt: skip
     args = ap.parse_args(argv)
     toml = args.design.with_suffix(".toml")
     design = Design.from_urdf(args.design, toml if toml.exists() else None)
     desc = design.to_description()
+    if args.no_rates:
+        for body in desc.aero_bodies:
+            body.model.rate_coefficients = None
     mw = ModelWrench(desc)
     s = np.full(2 * desc.joints_per_wing, math.radians(args.twist))
     V, a = args.speed, math.radians(args.alpha)
@@ -191,7 +197,7 @@ def main(argv=None) -> int:
     v_all = vlm_derivs([x for n in names for x in surfaces[n]])
 
     # textbook: strip theory (roll), tail volumes (pitch, yaw)
-    from morphdrone.aero.build import FUSELAGE_COM, HTAIL, VTAIL
+    from morphdrone.aero.build import HTAIL, VTAIL
 
     ar = round(wing.span / wing.chord * 2) / 2
     cla_w = _lift_slope(load_shipped("wing", ar))
@@ -210,7 +216,8 @@ def main(argv=None) -> int:
     cnr_tb = -2.0 * a_v * (s_v * l_v / (S * b)) * l_v / b
 
     print(f"{design.name}: V {V:g} m/s, body alpha {args.alpha:g} deg, joints {args.twist:g} "
-          f"deg; S {S:.3f} m^2, c {c:.3f} m, b {b:.3f} m; COM {x_com:.3f} m behind the nose")  # fmt: skip
+          f"deg; S {S:.3f} m^2, c {c:.3f} m, b {b:.3f} m; COM {x_com:.3f} m behind the nose; "
+          f"rate terms {'off' if args.no_rates else 'on'}")  # fmt: skip
     print(f"tails: l_h {l_h:.3f} m, a_h {a_h:.2f}/rad (AR {ar_h:.1f}); l_v {l_v:.3f} m, "
           f"a_v {a_v:.2f}/rad; wing a {cla_w:.2f}/rad\n")  # fmt: skip
     print("| derivative | model total | model fuselage | model wings | VLM per body sum |"

@@ -220,6 +220,14 @@ def aero_off(design) -> list[str]:
     return list(models.disabled()) if models is not None else []
 
 
+def _rate_damping(design) -> dict[str, str]:
+    """Whether each aerodynamic body's model has rate-damping terms ("vlm") or none."""
+    from .aero.models import rate_damping_of
+
+    desc = design if hasattr(design, "aero_bodies") else design.to_description()
+    return rate_damping_of(desc)
+
+
 def warn_aero_off(design) -> None:
     off = aero_off(design)
     if off:
@@ -406,6 +414,7 @@ def _fly(args) -> int:
                                **trajectory.summary(), "trajectory": str(path)}  # fmt: skip
     if aero_off(design):
         summary["aerodynamics_off"] = aero_off(design)
+    summary["rate_damping"] = _rate_damping(design)
     if not args.no_plots:
         from .reports.plots import write_mission_plots
 

@@ -273,3 +273,15 @@ def as_description(model: AeroModel):
         coefficients=model.coefficient_matrix().copy(), name=name,
         rate_coefficients=None if model.rates is None else model.rate_matrix(),
     )  # fmt: skip
+
+
+def rate_damping_of(description) -> dict[str, str]:
+    """{body name: "vlm" | "none"} of a multibody description's aerodynamic bodies with a force
+    model: whether each one's coefficients carry rate-damping terms (non-zero ones)."""
+    out = {}
+    for body in getattr(description, "aero_bodies", []):
+        rates = getattr(body.model, "rate_coefficients", None)
+        if "probe" in body.name:  # the fixed-wing tip probes carry no force
+            continue
+        out[body.name] = "none" if rates is None or not np.any(rates) else "vlm"
+    return out
