@@ -4,7 +4,7 @@
 
 builds the databases of every body (`morphdrone aero build`), fits each one
 (`morphdrone aero fit`), identifies each body's rate-damping terms (`morphdrone aero rates`: VLM
-with body rates) and writes fuselage.yaml and wing_ar<AR>.yaml. About a minute.
+with body rates) and writes fuselage.yaml and wing_ar<AR>.yaml. A few minutes.
 """
 
 from __future__ import annotations
