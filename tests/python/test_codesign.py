@@ -504,7 +504,20 @@ def test_evaluator_errors_stop_the_run_and_are_redone_on_resume(tmp_path, refere
     cfg = write_config(tmp_path / "cfg.yaml", surrogate_config())
     out = tmp_path / "broken"
     cmd = [sys.executable, "-m", "morphdrone.cli", "codesign", "--no-progress"]
-    env = {**_env(), "MORPHDRONE_SURROGATE_RAISE": "1"}
+    # The broken install: a sitecustomize module, imported by every interpreter of the run (the
+    # CLI, its forkserver and the workers), replaces the surrogate by one that raises.
+    inject = tmp_path / "inject"
+    inject.mkdir()
+    (inject / "sitecustomize.py").write_text(
+        # the module, not the package's function of the same name
+        "import importlib\n\n"
+        "evaluate = importlib.import_module('morphdrone.codesign.evaluate')\n\n\n"
+        "def broken(*args, **kwargs):\n"
+        "    raise RuntimeError('a broken installation')\n\n\n"
+        "evaluate.surrogate = broken\n"
+    )
+    env = _env()
+    env["PYTHONPATH"] = str(inject) + os.pathsep + env["PYTHONPATH"]
     r = subprocess.run(cmd + ["--config", str(cfg), "--out", str(out)], capture_output=True,
                        text=True, env=env, timeout=120)  # fmt: skip
     assert r.returncode == 2, r.stderr

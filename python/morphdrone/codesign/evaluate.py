@@ -179,10 +179,7 @@ def surrogate(candidate: Candidate, scenario: Any, options: dict[str, Any]) -> d
     machinery in milliseconds. NOT a flight model: steady level flight at a speed set by psi
     between stall and the thrust limit, over the straight distance to the last checkpoint.
     Deterministic; 'fails' when the drone cannot fly (stall speed above top speed or above the
-    mission's initial speed). With the environment variable MORPHDRONE_SURROGATE_RAISE set it
-    raises instead (to test how the search handles a broken installation)."""
-    if os.environ.get("MORPHDRONE_SURROGATE_RAISE"):
-        raise RuntimeError("MORPHDRONE_SURROGATE_RAISE is set")
+    mission's initial speed)."""
     delay = float(options.get("delay", 0.0))
     if delay:
         time.sleep(delay)
