@@ -10,7 +10,8 @@ come from SOURCE:
   mixed    a fixed set: opt1-opt4 of the paper's published data (when ../shared/reference is
            beside the repository) and the shipped examples twist, sweep_twist and
            dihedral_sweep_twist, each on the five co-design slaloms and three validation
-           scenarios (7 x 8 = 56 solves), with the default solver options
+           scenarios (7 x 8 = 56 solves; --pairs below 56 takes a seeded sample of them), with the
+           default solver options
 
 and --mode says what is measured:
 
@@ -119,7 +120,11 @@ def mixed_missions() -> list[tuple[str, str]]:
 def missions_of(source: str, count: int, seed: int) -> tuple[dict, list[tuple[str, str]]]:
     """(solver options of the source, (design YAML, scenario name) pairs)."""
     if source == "mixed":
-        return {}, mixed_missions()
+        missions = mixed_missions()
+        if count < len(missions):  # a sample, in the set's order
+            keep = sorted(random.Random(seed).sample(range(len(missions)), count))
+            missions = [missions[k] for k in keep]
+        return {}, missions
     run_file, db = open_run(Path(source))
     return run_file.get("solver", {}), flown_missions(db, count, seed)
 
@@ -576,8 +581,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--mode", choices=tuple(MODES), default="options",
                     help="what is measured (default: options)")  # fmt: skip
     ap.add_argument("--pairs", type=int, default=80,
-                    help="missions sampled from a run folder, options and mesh-refinement "
-                         "(default: 80; 'mixed' has 56)")  # fmt: skip
+                    help="options and mesh-refinement: missions sampled from the source "
+                         "(default: 80; 'mixed' has 56: all unless fewer are asked)")  # fmt: skip
     ap.add_argument("--seed", type=int, default=0, help="sampling seed (default: 0)")
     ap.add_argument("--workers", type=int, default=2, help="processes (default: 2)")
     ap.add_argument("--triples", type=int, default=40,
@@ -605,7 +610,8 @@ def main(argv: list[str] | None = None) -> int:
                          f"(default: {' '.join(RULES)})")  # fmt: skip
     ap.add_argument("--save", type=Path, help="stall: write the iteration logs to this JSON file")
     ap.add_argument("--load", type=Path, help="stall: read logs saved by --save, no solves")
-    args = ap.parse_args(argv)
+    # intermixed: option sets may follow options (SOURCE --pairs 80 '{}' '{...}')
+    args = ap.parse_intermixed_args(argv)
     if args.option_sets and args.mode != "options":
         ap.error(f"option sets are for --mode options, not --mode {args.mode}")
     if args.pairs < 1 or args.triples < 1 or args.designs < 1 or args.workers < 1:
