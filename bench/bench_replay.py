@@ -20,14 +20,16 @@ and --mode says what is measured:
                    source's solver options) on --pairs missions: solved, iterations (median, p90,
                    total), solve time, and against the first set the outcomes that changed and
                    the relative differences of energy, mission time and objective
-  warm-start       start strategies (--strategies) for co-design solves: "dual" (the parent's
-                   trajectory and multipliers, a quarter of the iterations, then cold if it
-                   fails: the co-design's `warm_start: parent`), "primal" (the parent's
-                   trajectory only), "own" (the design's own trajectory of the run's first
-                   scenario, primal-dual: `warm_start: own`), "own_primal" and "cold"; sampled
-                   from the warm-started solves of a run made with warm starts on (--sample
-                   triples) or from the later-scenario solves of designs that flew the first
-                   scenario (--sample later: own, own_primal, cold only)
+  warm-start       start strategies (--strategies) for co-design solves, as the co-design
+                   makes them: "dual" (the parent's trajectory and multipliers, a quarter of the
+                   iterations, then cold if it fails: `warm_start: true`), "primal" (the same
+                   from the parent's trajectory only), "own" (the design's own trajectory of the
+                   run's first scenario, primal-dual, one solve with the whole budget and no
+                   cold solve after a failure: `warm_start: own`), "own_primal" (the same from
+                   its primal only) and "cold"; sampled from the warm-started solves of a run
+                   made with warm starts on (--sample triples) or from the later-scenario solves
+                   of designs that flew the first scenario (--sample later: own, own_primal and
+                   cold only, the default there)
   mesh-refinement  each mission solved first on coarse meshes (--coarse knot counts),
                    interpolated onto the full mesh as a primal start, against the cold full solve
   stall            stopping rules for failing solves (--rules): designs that flew and failed the
@@ -45,7 +47,7 @@ the table to stdout.
     python bench/bench_replay.py mixed '{}' '{"mu_strategy": "monotone", "mu_init": 0.01}'
     python bench/bench_replay.py RUN_DIR --pairs 80 '{}' '{"tol": 1e-4}'
     python bench/bench_replay.py RUN_DIR --mode warm-start --triples 40
-    python bench/bench_replay.py RUN_DIR --mode warm-start --sample later --strategies own,cold
+    python bench/bench_replay.py RUN_DIR --mode warm-start --sample later --triples 200
     python bench/bench_replay.py RUN_DIR --mode mesh-refinement --pairs 12 --coarse 30 45
     python bench/bench_replay.py RUN_DIR --mode stall --designs 40
     python bench/bench_replay.py RUN_DIR --mode initial-states
@@ -233,10 +235,13 @@ def solve_strategies(job: dict) -> dict:
             continue  # no such trajectory stored for this solve
         t0 = time.perf_counter()
         warm_ok = False
-        if start is not None:
+        if start is not None and name.startswith("own"):  # warm_start: own, the one solve
+            traj = solve(design, scenario, opts, warm_start=start)
+            warm_ok = bool(traj.success)
+        elif start is not None:
             traj = solve(design, scenario, warm_opts, warm_start=start)
             warm_ok = bool(traj.success)
-        if start is None or not traj.success:
+        if start is None or (not traj.success and not name.startswith("own")):
             traj = solve(design, scenario, opts)
         out[name] = {"success": bool(traj.success), "warm_ok": warm_ok,
                      "iterations": traj.iterations, "wall": time.perf_counter() - t0,
@@ -245,7 +250,8 @@ def solve_strategies(job: dict) -> dict:
 
 
 def mode_warm_start(args: argparse.Namespace) -> int:
-    strategies = args.strategies.split(",")
+    default = "own,own_primal,cold" if args.sample == "later" else "dual,primal,own,cold"
+    strategies = (args.strategies or default).split(",")
     bad = set(strategies) - set(STRATEGIES)
     if bad:
         raise SystemExit(f"--strategies: unknown {sorted(bad)}; allowed: {', '.join(STRATEGIES)}")
@@ -284,8 +290,9 @@ def mode_warm_start(args: argparse.Namespace) -> int:
     print(f"{len(jobs)} solves of {args.source} ({args.sample}, of {len(rows)}), "
           f"{args.workers} processes, load {os.getloadavg()[0]:.1f}", file=sys.stderr)  # fmt: skip
     results = run_jobs(solve_strategies, jobs, args.workers)
-    print(f"{len(results)} solves of {args.source} ({args.sample}); a warm attempt that fails "
-          "is followed by a cold solve, and its time counts")  # fmt: skip
+    print(f"{len(results)} solves of {args.source} ({args.sample}); a failed warm attempt from "
+          "a parent is followed by a cold solve, and its time counts; an own start is one "
+          "solve")  # fmt: skip
     print("start | solves | solved (by the warm attempt alone) | lost / gained against cold | "
           "iterations | wall median / total [s] | energy vs cold where both solved: median, "
           "more than 1 % lower / higher")  # fmt: skip
@@ -590,9 +597,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--sample", choices=("triples", "later"), default="triples",
                     help="warm-start: the run's warm-started solves, or the later-scenario solves "
                          "of designs that flew the first (default: triples)")  # fmt: skip
-    ap.add_argument("--strategies", default="dual,primal,own,cold",
+    ap.add_argument("--strategies",
                     help="warm-start: comma-separated, of " + ", ".join(STRATEGIES)
-                         + " (default: dual,primal,own,cold)")  # fmt: skip
+                         + " (default: dual,primal,own,cold; --sample later: "
+                         "own,own_primal,cold)")  # fmt: skip
     ap.add_argument("--coarse", type=int, nargs="+", default=[30, 45],
                     help="mesh-refinement: coarse knot counts (default: 30 45)")  # fmt: skip
     ap.add_argument("--fine-ipopt", default="{}",
