@@ -5,8 +5,9 @@ design or mission to the next, so a choice is judged on many solves, not on one.
 come from SOURCE:
 
   RUN_DIR  the (design, scenario) pairs a finished `morphdrone codesign` or `morphdrone validate`
-           run flew (results.sqlite), re-solved with the run's own solver options (run.yaml);
-           the run folder is opened read-only
+           run flew (results.sqlite), re-solved with the run's own solver options (run.yaml,
+           or those a validate folder's store records); the folder is opened read-only;
+           warm-start and stall need a co-design run
   mixed    a fixed set: opt1-opt4 of the paper's published data (when ../shared/reference is
            beside the repository) and the shipped examples twist, sweep_twist and
            dihedral_sweep_twist, each on the five co-design slaloms and three validation
@@ -127,8 +128,26 @@ def missions_of(source: str, count: int, seed: int) -> tuple[dict, list[tuple[st
             keep = sorted(random.Random(seed).sample(range(len(missions)), count))
             missions = [missions[k] for k in keep]
         return {}, missions
-    run_file, db = open_run(Path(source))
-    return run_file.get("solver", {}), flown_missions(db, count, seed)
+    solver, db = open_store(Path(source))
+    return solver, flown_missions(db, count, seed)
+
+
+def open_store(folder: Path) -> tuple[dict, sqlite3.Connection]:
+    """The solver options and the read-only result store of a co-design run folder (its run.yaml)
+    or of a `morphdrone validate` folder (the options its store records)."""
+    if (folder / "run.yaml").is_file():
+        run_file, db = open_run(folder)
+        return run_file.get("solver", {}), db
+    store = folder / "results.sqlite"
+    if not store.is_file():
+        raise SystemExit(f"{folder}: no results.sqlite there; expected a co-design or validate "
+                         "output folder")  # fmt: skip
+    db = sqlite3.connect(f"file:{store}?mode=ro", uri=True)
+    row = db.execute("select value from meta where key = 'validate'").fetchone()
+    if row is None:
+        raise SystemExit(f"{folder}: no run.yaml and no validate run recorded in its store; "
+                         "expected a co-design or validate output folder")  # fmt: skip
+    return json.loads(row[0])["options"].get("solve", {}), db
 
 
 def need_run(args: argparse.Namespace) -> tuple[dict, sqlite3.Connection]:
