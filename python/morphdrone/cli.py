@@ -313,6 +313,40 @@ def prepare_output(
     return True
 
 
+def add_sweep_flags(parser: argparse.ArgumentParser, *, out: str, out_help: str) -> None:
+    """The flags of a sweep over many missions (`validate`, `compare`): which missions, where they
+    run, the run folder and what is stored."""
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--sweep", choices=["paper"],
+                       help="scenario grid (default: paper, the 972 of the paper)")  # fmt: skip
+    group.add_argument("--scenarios", nargs="+", metavar="NAME",
+                       help="scenario names or YAML files instead of a grid")  # fmt: skip
+    parser.add_argument("--limit", type=int, metavar="N",
+                        help="only the first N scenarios, a quick look (default: all)")  # fmt: skip
+    parser.add_argument("--workers", type=int, default=2, help="local worker processes")
+    parser.add_argument("--scheduler", metavar="ADDRESS",
+                        help="Dask scheduler address (tcp://host:8786) instead of local "
+                             "processes (default: local processes)")  # fmt: skip
+    parser.add_argument("--out", default=out, metavar="DIR", help=out_help)
+    add_folder_flags(parser)
+    parser.add_argument("--task-timeout", type=float, default=600.0, metavar="SECONDS",
+                        help="kill a solve after this wall time, stored as failed; 0 for no "
+                             "limit")  # fmt: skip
+    parser.add_argument("--no-trajectories", action="store_true",
+                        help="store figures only, no trajectory files")  # fmt: skip
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def check_sweep_flags(args: argparse.Namespace) -> None:
+    """Refuse sweep flags out of range (ValueError naming the flag and what it allows)."""
+    if args.workers < 1:
+        raise ValueError(f"--workers must be >= 1, got {args.workers}")
+    if args.task_timeout < 0:
+        raise ValueError(f"--task-timeout must be >= 0 seconds, got {args.task_timeout}")
+    if args.limit is not None and args.limit < 1:
+        raise ValueError(f"--limit must be >= 1, got {args.limit}")
+
+
 def add_folder_flags(parser: argparse.ArgumentParser, resume_help: str | None = None) -> None:
     parser.add_argument("--resume", action="store_true",
                         help=resume_help or "continue the run in --out, which must hold one "
@@ -464,12 +498,7 @@ def _validate(args) -> int:
     from . import validate as v
     from .scenarios import load_scenario, validation_sweep
 
-    if args.workers < 1:
-        raise ValueError(f"--workers must be >= 1, got {args.workers}")
-    if args.task_timeout < 0:
-        raise ValueError(f"--task-timeout must be >= 0 seconds, got {args.task_timeout}")
-    if args.limit is not None and args.limit < 1:
-        raise ValueError(f"--limit must be >= 1, got {args.limit}")
+    check_sweep_flags(args)
     designs = {}
     for text in args.designs:
         d = _checked_design(text, args)
@@ -611,26 +640,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "(results.sqlite), with a table, box plots and summary.json.")  # fmt: skip
     val.add_argument("designs", nargs="+", metavar="DESIGN",
                      help="design YAMLs, published-family URDFs or shipped examples")  # fmt: skip
-    group = val.add_mutually_exclusive_group()
-    group.add_argument("--sweep", choices=["paper"],
-                       help="scenario grid (default: paper, the 972 of the paper)")  # fmt: skip
-    group.add_argument("--scenarios", nargs="+", metavar="NAME",
-                       help="scenario names or YAML files instead of a grid")  # fmt: skip
-    val.add_argument("--limit", type=int, metavar="N",
-                     help="only the first N scenarios, a quick look (default: all)")  # fmt: skip
-    val.add_argument("--workers", type=int, default=2, help="local worker processes")
-    val.add_argument("--scheduler", metavar="ADDRESS",
-                     help="Dask scheduler address (tcp://host:8786) instead of local processes "
-                          "(default: local processes)")  # fmt: skip
-    val.add_argument("--out", default="results/validate", metavar="DIR",
-                     help="run folder (store, figures)")  # fmt: skip
-    add_folder_flags(val)
-    val.add_argument("--task-timeout", type=float, default=600.0, metavar="SECONDS",
-                     help="kill a solve after this wall time, stored as failed; 0 for no "
-                          "limit")  # fmt: skip
-    val.add_argument("--no-trajectories", action="store_true",
-                     help="store figures only, no trajectory files")  # fmt: skip
-    val.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_sweep_flags(val, out="results/validate", out_help="run folder (store, figures)")
     add_solver_flags(val)
     add_aero_flags(val)
     val.set_defaults(func=_validate)

@@ -371,35 +371,11 @@ def add_parser(subparsers: Any) -> Any:
     p.add_argument(
         "--baseline", default="bix3", metavar="DESIGN", help="the drone every design is paired with"
     )
-    group = p.add_mutually_exclusive_group()
-    group.add_argument("--sweep", choices=["paper"],
-                       help="scenario grid (default: paper, the 972 of the paper)")  # fmt: skip
-    group.add_argument("--scenarios", nargs="+", metavar="NAME",
-                       help="scenario names or YAML files instead of a grid")  # fmt: skip
-    p.add_argument("--limit", type=int, metavar="N",
-                   help="only the first N scenarios, a quick look (default: all)")  # fmt: skip
     p.add_argument("--paper-aero", metavar="DIR",
                    help="fly every drone with the paper's aerodynamic tables in DIR (CSV files "
                         "fuselage_*.csv, wing_*_arAR.csv, fixed_wing_NAME.csv), fitted into "
                         "the run folder (default: each drone's own models)")  # fmt: skip
-    p.add_argument("--workers", type=int, default=2, help="local worker processes")
-    p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="Dask scheduler address (tcp://host:8786) instead of local processes "
-                        "(default: local processes)")  # fmt: skip
-    p.add_argument(
-        "--out", default="results/compare", metavar="DIR", help="run folder (store, table, figure)"
-    )
-    cli.add_folder_flags(p)
-    p.add_argument(
-        "--task-timeout",
-        type=float,
-        default=600.0,
-        metavar="SECONDS",
-        help="kill a solve after this wall time, stored as failed; 0 for no limit",
-    )
-    p.add_argument("--no-trajectories", action="store_true",
-                   help="store figures only, no trajectory files")  # fmt: skip
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    cli.add_sweep_flags(p, out="results/compare", out_help="run folder (store, table, figure)")
     cli.add_solver_flags(p)
     cli.add_aero_flags(p)
     p.set_defaults(func=run)
@@ -434,12 +410,7 @@ def run(args: Any) -> int:
     from .paper_aero import PaperTables
     from .scenarios import load_scenario, validation_sweep
 
-    if args.workers < 1:
-        raise ValueError(f"--workers must be >= 1, got {args.workers}")
-    if args.task_timeout < 0:
-        raise ValueError(f"--task-timeout must be >= 0 seconds, got {args.task_timeout}")
-    if args.limit is not None and args.limit < 1:
-        raise ValueError(f"--limit must be >= 1, got {args.limit}")
+    cli.check_sweep_flags(args)
     if args.paper_aero and (args.wing_aero or args.fuselage_aero):
         raise ValueError("--paper-aero gives every drone the paper's tables; it excludes "
                          "--wing-aero and --fuselage-aero")  # fmt: skip
