@@ -1,26 +1,27 @@
 """Benchmark of the co-design search. Five parts, each printing medians:
 
   throughput  a short real search (2 local workers): trajectory optimisations (TOs) and design
-              evaluations per hour, median TO wall time, and the projected time of the paper
-              preset (100 x 100 over 5 scenarios; the paper evaluated ~6400 designs = 32000 TOs)
+              evaluations per hour, median TO wall time, and at that rate the projected time of
+              a 100 x 100 search over 5 scenarios (the paper evaluated ~6400 designs = 32000 TOs)
   warm        warm start from a parent's trajectory vs a cold start, on (parent, mutated child)
               pairs with the same joint count: median solve time, iterations, success
   dask        parallel efficiency of 2 Dask LocalCluster workers vs 1 on the same batch of TOs
   overhead    the search machinery alone (closed-form surrogate evaluator): seconds per generation
-  preset      a preset itself (paper by default) for a few generations, and the projected time of
-              the whole run (not in "all": an hour or more)
+  preset      a preset itself (paper-fast by default; docs/presets.md) for a few generations,
+              and the projected time of the whole run (not in "all": an hour or more)
 
     PYTHONPATH=python python bench/bench_codesign.py                       # all, a few minutes
     PYTHONPATH=python python bench/bench_codesign.py --part warm --pairs 6
     PYTHONPATH=python python bench/bench_codesign.py --part throughput \\
         --scenario slalom:v=10,pitch=0
     PYTHONPATH=python python bench/bench_codesign.py --part preset --preset-generations 3 \\
-        --set precheck=true
+        --set screening=first
 
-The default scenario is one of the five co-design slaloms and the solver options are the presets'
-(60 s CPU time per attempt), so the projection is for the real search; a design that cannot fly
-the slalom costs up to the CPU-time limit (or two attempts). Pass --scenario validation:... for a
-short mission. The machine is shared: the load average is printed with the figures.
+The default scenario is one of the five co-design slaloms and the solver options bound a TO as
+the quick and paper-fast presets do (200 iterations, 60 s CPU time per attempt; one attempt with
+--no-retry), so the projection is for such a search; a design that cannot fly the slalom costs
+up to those limits (or two attempts). Pass --scenario validation:... for a short mission. The
+machine is shared: the load average is printed with the figures.
 """
 
 from __future__ import annotations
@@ -113,7 +114,7 @@ def part_throughput(args: argparse.Namespace, tmp: Path) -> None:
     n_s = 5
     print(f"  design evaluations per hour with {n_s} scenarios each: {tos / hours / n_s:.0f}")
     proj = PAPER_TOS / (tos / hours)
-    print(f"  projected paper preset ({PAPER_TOS} TOs like the paper's runs) with 2 workers: "
+    print(f"  projected 100 x 100 search ({PAPER_TOS} TOs like the paper's runs) with 2 workers: "
           f"{proj:.1f} h ({proj / 24:.1f} days); quick preset (<= 840 TOs): "
           f"{840 / (tos / hours) * 60:.0f} min")  # fmt: skip
 
@@ -234,7 +235,7 @@ def part_dask(args: argparse.Namespace, tmp: Path) -> None:
 
 
 def part_preset(args: argparse.Namespace, tmp: Path) -> None:
-    """A preset itself (default paper) cut to --preset-generations offspring generations, on 2
+    """A preset itself (default paper-fast) cut to --preset-generations offspring generations, on 2
     local workers: the time of each generation and the projection of the whole run (generation 0,
     then the median later generation times the remaining generation count). Run files may
     override solver options and keys (--set key=yaml_value)."""
@@ -275,15 +276,19 @@ def part_overhead(args: argparse.Namespace, tmp: Path) -> None:
     res = run_codesign(cfg, tmp / "overhead", workers=2, progress=False)
     per_gen = [r.wall_time for r in res.history]
     print(f"  median {med(per_gen):.2f} s per generation (worker start-up, store, selection); "
-          f"x {load_preset('paper').generations + 1} generations = "
-          f"{med(per_gen) * 101 / 60:.1f} min of a paper run")  # fmt: skip
+          f"x {load_preset('paper-fast').generations + 1} generations = "
+          f"{med(per_gen) * 101 / 60:.1f} min of a 100 x 100 run")  # fmt: skip
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=HelpFormatter)
     ap.add_argument("--part", choices=("all", "throughput", "warm", "dask", "overhead", "preset"),
                     default="all", help="all = every part but preset (hours)")  # fmt: skip
-    ap.add_argument("--preset", default="paper", help="preset of --part preset")
+    ap.add_argument(
+        "--preset",
+        default="paper-fast",
+        help="preset of --part preset (paper: no shortcut, many times slower)",
+    )
     ap.add_argument("--preset-generations", type=int, default=2,
                     help="offspring generations of --part preset")  # fmt: skip
     ap.add_argument("--set", action="append", metavar="KEY=VALUE",
@@ -305,12 +310,12 @@ def main() -> None:
         "--max-iterations",
         type=int,
         default=200,
-        help="per solve attempt (200: the quick preset; the paper preset 1000)",
+        help="per solve attempt (200: the quick and paper-fast presets; paper: 1000)",
     )
     ap.add_argument(
         "--no-retry",
         action="store_true",
-        help="one attempt per solve (the quick preset); default: the solver's retry",
+        help="one attempt per solve (as every preset); default: the solver's retry",
     )
     ap.add_argument("--seed", type=int, default=1, help="of the searches and random designs")
     ap.add_argument("--progress", action="store_true", help="show the search's progress bars")

@@ -2,7 +2,6 @@
 # the full design space of Table I and both catalogs) with the options that buy speed: how a
 # design is judged is ours. Each departure from the paper, what it changes and its measured
 # effect: docs/presets.md. The settings of the paper itself: the `paper` preset.
-# (Before the presets were renamed, this one was called `paper`.)
 name: paper-fast
 population: 100
 generations: 100
@@ -23,13 +22,13 @@ scenarios:
 # cannot fly otherwise costs two attempts of 500 iterations per scenario, 20-80 s each.
 # An attempt also ends after 30 iterations in a row in restoration (where a design that cannot
 # fly spends its budget): on the paper-fast preset's first 4 generations the same 635 solves and
-# front in 19% less time; on the quick preset the same front (docs/codesign.md).
+# front in 19% less time; on the quick preset the same front (docs/presets.md).
 # A TO also ends, as a success, once it is as feasible as a converged one (Ipopt's default
 # constr_viol_tol, 1e-4) and its objective has changed by less than 1e-4 (relative) in each of
 # 5 iterations: a slow solve spends most of its iterations creeping towards the optimum with the
 # Hessian perturbed (docs/optimiser.md). On 280 missions of a paper-fast run: 15-16 % fewer
 # iterations, the same missions solved (one more), objective within 1.3e-4 of the converged one
-# at the 90th percentile and 0.4 % at worst (docs/codesign.md).
+# at the 90th percentile and 0.4 % at worst (docs/presets.md).
 # A small cost on the joint accelerations, 0.01 (s_ddot / s_ddot_max)^2 per knot and joint:
 # without it they ride their bounds bang-bang, and Ipopt moves the switching knots about one per
 # iteration. On 320 missions of a paper-fast run: 7-14 % fewer iterations, 283 solved against
@@ -44,9 +43,10 @@ solver:
   ipopt: {acceptable_iter: 5, acceptable_constr_viol_tol: 1.0e-4, acceptable_obj_change_tol: 1.0e-4,
           acceptable_compl_inf_tol: 1.0e-3}
 # Children are solved cold, from our initial guess, not from a parent's trajectory: replayed on
-# 60 warm-started solves of an earlier paper-fast run, cold took 131 s against 163 s with the
-# same 45 successes (bench/bench_replay.py --mode warm-start), and the paper-fast preset's generations 4-7 took
-# 27 % less (docs/codesign.md). A design's result then no longer depends on its parents.
+# 60 warm-started solves of a paper-fast run, cold took 131 s against 163 s with the same 45
+# successes (bench/bench_replay.py RUN --mode warm-start), and the paper-fast preset's
+# generations 4-7 took 27 % less (docs/decisions.md). A design's result then no longer depends on
+# its parents.
 warm_start: false
 # A design that cannot fly level at the mission's speeds +- 2 m/s (morphdrone trim) is judged
 # failed without a TO (docs/codesign.md: none of the designs so judged flew, and every design
@@ -54,8 +54,9 @@ warm_start: false
 precheck: true
 # The scenarios are flown one after the other over the generation's new designs; a design that
 # fails one is not flown through the later ones, which count as failed (a design that fails any
-# scenario is dominated by every design that flies all five). On the paper-fast preset's generations
-# 4-8: 171-214 s per generation against 236-336 s screening on the first scenario only.
+# scenario is dominated by every design that flies all five). On the paper-fast preset's
+# generations 4-8: 171-214 s per generation against 236-336 s screening on the first scenario
+# only.
 screening: all
 failure_value: 1000000.0
 design_space:
