@@ -83,7 +83,7 @@ def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]
     if warm is not None and own:
         # The same design through a neighbouring mission, with the whole budget and no cold
         # solve after a failure (that would cost more than the start saves). On 260 missions of
-        # a paper-preset run: 11 % fewer iterations, but 4 fewer solved; hence not the default
+        # a paper-fast run: 11 % fewer iterations, but 4 fewer solved; hence not the default
         # (docs/codesign.md, "Warm starts").
         traj = solve(candidate.design, scenario, opts, warm_start=warm)
         attempts.append(f"own x{traj.attempts}: {traj.status_text}")
