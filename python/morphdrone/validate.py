@@ -9,7 +9,7 @@ A run folder holds `results.sqlite` (morphdrone.store.ResultStore: one row per d
 committed as it arrives), `trajectories/<design_id>/<scenario_id>.npz` and the box-plot figure
 `validation_boxes.png`. Rerunning into the same folder computes only what is missing.
 
-Energy and time are normalised by the scenario's length d (paper Fig. 8): the `d` of a built-in
+Energy and time are normalised by the scenario's length d (paper Fig. 9): the `d` of a built-in
 name (validation, slalom), else the straight-line distance from the start to the last checkpoint.
 Statistics are over the successful solves of each design.
 """

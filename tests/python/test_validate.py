@@ -148,7 +148,7 @@ def test_report_of_a_validate_folder(run, capsys):
     path = out / "report.html"
     assert capsys.readouterr().out.strip() == str(path)
     text = path.read_text()
-    assert "Summary per design" in text and "paper Fig. 8" in text
+    assert "Summary per design" in text and "paper Fig. 9" in text
     assert f"Mission: {DESIGN} in {CHEAP[1]}" in text  # the mission asked for
     assert "Success rate by scenario parameter" in text and "Solver statuses" in text
     assert 'id="view3d-data"' in text

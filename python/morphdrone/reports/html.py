@@ -287,7 +287,7 @@ def _validate_report(run: Path, mission: str | None, design: str | None) -> tupl
     names = {r.design_id: r.name for r in rows}
     parts = [
         "<h2>Summary per design</h2><p class='note'>Statistics over the successful solves; "
-        "d is the scenario's length (paper Fig. 7).</p>",
+        "d is the scenario's length (paper Fig. 8).</p>",
         _table(
             ["design", "id", "ok / n", "success", "E/d mean [J/m]", "E/d median [J/m]",
              "t/d mean [s/m]", "t/d median [s/m]", "solve time median [s]"],

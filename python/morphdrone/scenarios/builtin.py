@@ -85,7 +85,7 @@ def slalom(d: float = 20.0, r: float = 4.0, v: float = 10.0, pitch: float = 0.0)
 def validation(
     d: float = 40.0, gamma: float = 0.0, r: float = 0.0, v: float = 10.0, pitch: float = 0.0
 ) -> Scenario:
-    """The parametric validation scenario (paper VI.B, Fig. 7): two legs of length d at +-gamma."""
+    """The parametric validation scenario (paper VI.B, Fig. 8): two legs of length d at +-gamma."""
     n = round(2 * d + 30)  # N = 2d + 30 as published; an odd N puts the apex at knot floor(N/2)
     g = math.radians(gamma)
     c, s = math.cos(g), math.sin(g)
