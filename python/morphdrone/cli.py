@@ -321,8 +321,14 @@ def add_sweep_flags(parser: argparse.ArgumentParser, *, out: str, out_help: str)
                        help="scenario grid (default: paper, the 972 of the paper)")  # fmt: skip
     group.add_argument("--scenarios", nargs="+", metavar="NAME",
                        help="scenario names or YAML files instead of a grid")  # fmt: skip
-    parser.add_argument("--limit", type=int, metavar="N",
+    subset = parser.add_mutually_exclusive_group()
+    subset.add_argument("--limit", type=int, metavar="N",
                         help="only the first N scenarios, a quick look (default: all)")  # fmt: skip
+    subset.add_argument("--sample", type=int, metavar="N",
+                        help="a random sample of N of the scenarios, drawn with --seed, in the "
+                             "sweep's order (default: all)")  # fmt: skip
+    parser.add_argument("--seed", type=int, default=1,
+                        help="seed of --sample (Python's random.Random)")  # fmt: skip
     parser.add_argument("--workers", type=int, default=2, help="local worker processes")
     parser.add_argument("--scheduler", metavar="ADDRESS",
                         help="Dask scheduler address (tcp://host:8786) instead of local "
@@ -345,6 +351,23 @@ def check_sweep_flags(args: argparse.Namespace) -> None:
         raise ValueError(f"--task-timeout must be >= 0 seconds, got {args.task_timeout}")
     if args.limit is not None and args.limit < 1:
         raise ValueError(f"--limit must be >= 1, got {args.limit}")
+    if args.sample is not None and args.sample < 1:
+        raise ValueError(f"--sample must be >= 1, got {args.sample}")
+
+
+def sweep_scenario_names(args: argparse.Namespace, grid: list[str]) -> list[str]:
+    """The missions a sweep flies: --scenarios or the grid, cut by --limit or --sample."""
+    import random
+
+    names = list(args.scenarios) if args.scenarios else grid
+    if args.limit is not None:
+        return names[: args.limit]
+    if args.sample is not None:
+        if args.sample > len(names):
+            raise ValueError(f"--sample {args.sample}: there are only {len(names)} scenarios")
+        picked = random.Random(args.seed).sample(range(len(names)), args.sample)
+        return [names[i] for i in sorted(picked)]
+    return names
 
 
 def add_folder_flags(parser: argparse.ArgumentParser, resume_help: str | None = None) -> None:
@@ -503,10 +526,8 @@ def _validate(args) -> int:
     for text in args.designs:
         d = _checked_design(text, args)
         designs.setdefault(d.design_id(), d)  # the same drone twice is one set of tasks
-    names = args.scenarios if args.scenarios else validation_sweep(args.sweep or "paper")
+    names = sweep_scenario_names(args, validation_sweep(args.sweep or "paper"))
     scenarios = [load_scenario(n) for n in names]  # every name checked before any solve
-    if args.limit is not None:
-        scenarios = scenarios[: args.limit]
     solve = solver_settings(args, always=_VALIDATE_KEYS)
     solve_options(args)  # a bad value: a one-line error before the folder is touched
     out = Path(args.out)

@@ -424,10 +424,8 @@ def run(args: Any) -> int:
         for d in [baseline, *designs]:
             tables.needed(d)
     paper = validation_sweep("paper")
-    names = args.scenarios if args.scenarios else paper
+    names = cli.sweep_scenario_names(args, paper)
     scenarios = [load_scenario(n) for n in names]  # every name checked before any solve
-    if args.limit is not None:
-        scenarios = scenarios[: args.limit]
     paper_names = set(paper)
     paper_sweep = all(s.name in paper_names for s in scenarios)
     # The keys validate stores its results under: a compare run reuses a validate run's results.

@@ -245,3 +245,28 @@ def test_solver_preset_and_flags_on_top():
                                                      "--solver-preset", "paper"]))  # fmt: skip
     assert (paper.tolerance, paper.max_iterations, paper.retry) == (1e-3, 1000, False)
     assert main(["fly", DESIGN, MISSION, "--solver-preset", "fastest"]) == 2
+
+
+def test_sweep_sample_is_seeded_ordered_and_checked():
+    import argparse
+
+    from morphdrone import cli
+    from morphdrone.scenarios import validation_sweep
+
+    parser = argparse.ArgumentParser()
+    cli.add_sweep_flags(parser, out="x", out_help="run folder")
+    grid = validation_sweep("paper")
+    args = parser.parse_args(["--sample", "30", "--seed", "7"])
+    cli.check_sweep_flags(args)
+    picked = cli.sweep_scenario_names(args, grid)
+    assert len(picked) == 30 == len(set(picked))
+    assert picked == sorted(picked, key=grid.index)  # in the sweep's order
+    assert picked == cli.sweep_scenario_names(args, grid)  # the same seed, the same missions
+    other = cli.sweep_scenario_names(parser.parse_args(["--sample", "30", "--seed", "8"]), grid)
+    assert other != picked
+    with pytest.raises(ValueError, match="only 972 scenarios"):
+        cli.sweep_scenario_names(parser.parse_args(["--sample", "973"]), grid)
+    with pytest.raises(ValueError, match="--sample must be >= 1"):
+        cli.check_sweep_flags(parser.parse_args(["--sample", "0"]))
+    with pytest.raises(SystemExit):  # --limit and --sample exclude each other
+        parser.parse_args(["--limit", "3", "--sample", "3"])
