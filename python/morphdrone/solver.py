@@ -11,6 +11,7 @@ frame (z up), in degrees, as in ROS REP-103: positive pitch is nose DOWN.
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -21,6 +22,27 @@ from .model.description import ModelDescription
 from .model.parameters import Environment as ModelEnvironment
 
 TRAJECTORY_FORMAT = "morphdrone-trajectory/1"
+
+
+_AUTO_WARNED = False
+
+
+def _warn_if_auto_is_mumps() -> None:
+    """`linear_solver = 'auto'` on a build without our LDL^T runs on MUMPS, about 3 times
+    slower: said loudly, once per process (`morphdrone doctor` names the build's solvers)."""
+    global _AUTO_WARNED
+    from . import _core
+
+    if _AUTO_WARNED or _core.ldl_solver_available():
+        return
+    _AUTO_WARNED = True
+    warnings.warn(
+        "morphdrone: this build has no LDL^T linear solver, so linear_solver 'auto' runs every "
+        "solve on Ipopt's MUMPS (about 3 times slower); rebuild with Ipopt's source package "
+        "present (docs/install.md) or pass linear_solver='mumps' to choose it explicitly",
+        RuntimeWarning,
+        stacklevel=3,
+    )
 
 
 @dataclass
@@ -116,6 +138,8 @@ class SolveOptions:
             from . import _core
 
             _core.check_ipopt_options({str(k): str(v) for k, v in self.ipopt.items()})
+        if self.linear_solver == "auto":
+            _warn_if_auto_is_mumps()
         if self.linear_solver == "ldl":
             from . import _core
 

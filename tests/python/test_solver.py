@@ -318,3 +318,19 @@ def test_default_linear_solver_is_ours_when_built():
     assert _core.SolveOptions().linear_solver == "auto"
     # the build scripts fetch Ipopt's plug-in headers, so a normal install has the LDL^T solver
     assert _core.ldl_solver_available()
+
+
+def test_auto_linear_solver_without_ldl_warns_once(monkeypatch):
+    import warnings
+
+    from morphdrone import _core
+    from morphdrone import solver as solver_module
+
+    monkeypatch.setattr(_core, "ldl_solver_available", lambda: False)
+    monkeypatch.setattr(solver_module, "_AUTO_WARNED", False)
+    with pytest.warns(RuntimeWarning, match="no LDL\\^T linear solver"):
+        SolveOptions().validate()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # once per process: the second check is silent
+        SolveOptions().validate()
+    SolveOptions(linear_solver="mumps").validate()  # an explicit choice is not warned about
