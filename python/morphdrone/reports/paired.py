@@ -73,16 +73,22 @@ class PairedComparison:
 Solved = dict[str, tuple[float, float]]  # scenario name -> (energy, mission time)
 
 
-def solved_by_design(store: ResultStore) -> dict[str, Solved]:
-    """Per design of the store (by the name `validate` gave it, else its id): the energy and
-    mission time of each mission it solved."""
-    out: dict[str, Solved] = {}
+def _design_names(rows: list[dict]) -> dict[str, str]:
+    """design id -> the name `validate` or `compare` stored with its results."""
     names: dict[str, str] = {}
-    rows = store.results()
     for r in rows:
         name = r.get("extra", {}).get("design_name")
         if name:
             names[r["design_id"]] = name
+    return names
+
+
+def solved_by_design(store: ResultStore) -> dict[str, Solved]:
+    """Per design of the store (by the name `validate` gave it, else its id): the energy and
+    mission time of each mission it solved."""
+    out: dict[str, Solved] = {}
+    rows = store.results()
+    names = _design_names(rows)
     option_sets: dict[str, set[str]] = {}
     for r in rows:
         name = names.get(r["design_id"], r["design_id"])
@@ -117,12 +123,8 @@ def design_settings(store: ResultStore) -> dict[str, Settings]:
             if d.get("aerodynamics"):
                 recorded[d["id"]] = d["aerodynamics"]["source"]
     out: dict[str, Settings] = {}
-    names: dict[str, str] = {}
     rows = store.results()
-    for r in rows:
-        name = r.get("extra", {}).get("design_name")
-        if name:
-            names[r["design_id"]] = name
+    names = _design_names(rows)
     for r in rows:
         did = r["design_id"]
         h = r["options_hash"]
