@@ -703,9 +703,125 @@ def build_parser() -> argparse.ArgumentParser:
     lst.set_defaults(func=_list)
     aero_cli.add_parser(sub)
     __import__("morphdrone.codesign.cli").codesign.cli.add_parser(sub)
-    __import__("morphdrone.compare").compare.add_parser(sub)
+    _add_compare_parser(sub)
     doctor.add_parser(sub)
     return parser
+
+
+# -- compare --------------------------------------------------------------------------------
+
+
+def _add_compare_parser(subparsers: Any) -> Any:
+    """The `compare` subcommand; the solver, aerodynamics and output-folder flags are the ones
+    of `validate`."""
+    from . import compare
+
+    p = subparsers.add_parser(
+        "compare",
+        help="fly designs and a baseline across the validation missions and pair them mission "
+        "by mission (the paper's comparison with bix3, Fig. 9)",
+        description=compare.__doc__.split("\n\n")[0],
+        formatter_class=HelpFormatter,
+        epilog=_EPILOG,
+    )
+    p.add_argument("designs", nargs="+", metavar="DESIGN",
+                   help="design YAMLs, published-family URDFs or shipped examples")  # fmt: skip
+    p.add_argument(
+        "--baseline", default="bix3", metavar="DESIGN", help="the drone every design is paired with"
+    )
+    p.add_argument("--paper-aero", metavar="DIR",
+                   help="fly every drone with the paper's aerodynamic tables in DIR (CSV files "
+                        "fuselage_*.csv, wing_*_arAR.csv, fixed_wing_NAME.csv), fitted into "
+                        "the run folder (default: each drone's own models)")  # fmt: skip
+    add_sweep_flags(p, out="results/compare", out_help="run folder (store, table, figure)")
+    add_solver_flags(p)
+    add_aero_flags(p)
+    p.set_defaults(func=_compare)
+    return p
+
+
+def _compare_mismatch(settings: dict[str, Any]) -> Any:
+    """For prepare_output: why the compare run in a folder is not this one (None: it is)."""
+
+    def mismatch(out: Path) -> str | None:
+        from .compare import COMPARE_META, settings_differences
+        from .store import ResultStore
+        from .validate import STORE_NAME
+
+        store = ResultStore(out / STORE_NAME)
+        old = store.get_meta(COMPARE_META)
+        if old is None:  # a validate folder: its options must be these
+            val = store.get_meta("validate") or {}
+            if not val.get("options_hash"):
+                return None
+            old = {"aerodynamics": settings["aerodynamics"], **val,
+                   "paper_tables": settings["paper_tables"]}  # fmt: skip
+        diff = settings_differences(old, settings)
+        return f"other settings: {'; '.join(diff)}" if diff else None
+
+    return mismatch
+
+
+def _compare(args: Any) -> int:
+    """`morphdrone compare`: 0 when every solve succeeded, 1 when some failed (counted on
+    stderr), 2 for bad input, 130 on Ctrl-C (rerun to resume)."""
+    from . import validate as v
+    from .compare import format_table, run_compare, run_settings
+    from .paper_aero import PaperTables
+    from .scenarios import load_scenario, validation_sweep
+
+    check_sweep_flags(args)
+    if args.paper_aero and (args.wing_aero or args.fuselage_aero):
+        raise ValueError("--paper-aero gives every drone the paper's tables; it excludes "
+                         "--wing-aero and --fuselage-aero")  # fmt: skip
+    tables = PaperTables.read(args.paper_aero) if args.paper_aero else None
+    if tables is None:  # each design's own models: built once, so a missing one is an error now
+        designs = [_checked_design(t, args) for t in args.designs]
+        baseline = _checked_design(args.baseline, args)
+    else:
+        designs = [_load_design(t) for t in args.designs]
+        baseline = _load_design(args.baseline)
+        for d in [baseline, *designs]:
+            tables.needed(d)
+    paper = validation_sweep("paper")
+    names = sweep_scenario_names(args, paper)
+    scenarios = [load_scenario(n) for n in names]  # every name checked before any solve
+    paper_names = set(paper)
+    paper_sweep = all(s.name in paper_names for s in scenarios)
+    # The keys validate stores its results under: a compare run reuses a validate run's results.
+    solve = solver_settings(args, always=_VALIDATE_KEYS)
+    solve_options(args)  # a bad value: a one-line error before the folder is touched
+    out = Path(args.out)
+    timeout = args.task_timeout or None
+    settings = run_settings(v.ValidateOptions(solve=dict(solve), task_timeout=timeout), tables)
+    prepare_output(out, "validate", resume=args.resume, overwrite=args.overwrite,
+                       mismatch=_compare_mismatch(settings))  # fmt: skip
+    for d in [*designs, baseline]:
+        warn_aero_off(d)
+    where = args.scheduler or f"{args.workers} local processes"
+    aero = f"the paper's tables in {args.paper_aero}" if tables else "their own models"
+    v.log(f"compare: {len(designs)} design(s) against {baseline.name} x {len(scenarios)} "
+          f"scenarios on {where}, flying with {aero} -> {out}")  # fmt: skip
+    try:
+        res = run_compare(designs, baseline, scenarios, out, solve=solve,
+                          paper_aero=args.paper_aero, workers=args.workers,
+                          scheduler=args.scheduler, trajectories=not args.no_trajectories,
+                          progress=not args.no_progress, task_timeout=timeout,
+                          paper_sweep=paper_sweep)  # fmt: skip
+    except KeyboardInterrupt:
+        v.log(f"interrupted: results so far are in {out / v.STORE_NAME}; rerun to resume")
+        return 130
+    shown = res.published and any(r.published_energy_change is not None for r in res.rows)
+    print(format_table(res.rows, shown, res.coverage))
+    for key in ("csv", "json", "figure", "store"):
+        print(f"{key}: {res.paths[key]}")
+    n_failed = sum(res.failed.values())
+    if n_failed:
+        per = ", ".join(f"{k} {n}" for k, n in res.failed.items())
+        broke = f"; {res.errors} broke (exceptions, dead workers)" if res.errors else ""
+        v.log(f"compare: {n_failed} of {res.tasks} solves failed ({per}){broke}; exit status 1")
+        return 1
+    return 0
 
 
 def main(argv=None) -> int:
