@@ -39,7 +39,6 @@ from morphdrone.design.design import WING_Y
 from morphdrone.scenarios import codesign_scenarios, load_scenario
 from morphdrone.store import ResultStore
 
-REPO = Path(__file__).resolve().parents[2]
 SCENARIO = "validation:d=30,gamma=10,r=0,v=10,pitch=0"
 
 
@@ -419,8 +418,13 @@ def test_dask_scheduler_same_front(tmp_path, reference_run):
 
 
 def _env() -> dict:
+    # the subprocess imports the same morphdrone as this test: the installed package (with its
+    # compiled core) when the suite runs against an install, the source tree in a checkout
+    import morphdrone
+
     env = dict(os.environ)
-    env["PYTHONPATH"] = str(REPO / "python") + os.pathsep + env.get("PYTHONPATH", "")
+    here = str(Path(morphdrone.__file__).resolve().parents[1])
+    env["PYTHONPATH"] = here + os.pathsep + env.get("PYTHONPATH", "")
     return env
 
 
