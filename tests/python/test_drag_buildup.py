@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from morphdrone.aero import drag_buildup as db
 from morphdrone.aero.fixed_wing import airframe_buildup, reynolds_of
-from morphdrone.design import DesignError, FixedWingDesign
+from morphdrone.design import FixedWingDesign
 from morphdrone.design.fixed_wing import load_fixed_wing_example
 
 RHO, MU = 1.225, 1.8375e-5
@@ -126,30 +126,6 @@ def test_calibration_meets_its_two_points(model, bix3):
     assert cl == pytest.approx(level_lift_coefficient(bix3.total_mass, g.wing_area, 10.0), 1e-6)
     line = cal.zero_lift_drag + cal.drag_slope_per_rad * math.radians(a1 - a0)
     assert float(model.evaluate(a1, 0.0, re)["CD"]) == pytest.approx(line, abs=1e-6)
-
-
-@pytest.mark.parametrize(
-    "change, field",
-    [
-        (lambda d: d["drag_buildup"]["tail_boom"].update(diameter=-0.01),
-         "drag_buildup.tail_boom.diameter"),
-        (lambda d: d["drag_buildup"]["interference"].update(tail=0.5),
-         "drag_buildup.interference.tail"),
-        (lambda d: d["drag_buildup"]["surface_finish"].pop("roughness"), "roughness"),
-        (lambda d: d["drag_buildup"]["canopy"].update(shape="bubble"), "shape"),
-        (lambda d: d["drag_buildup"].update(control_surface_gaps="yes"),
-         "drag_buildup.control_surface_gaps"),
-        (lambda d: d["drag_calibration"].update(source=""), "drag_calibration.source"),
-        (lambda d: d["drag_calibration"].update(zero_lift_drag=2.0),
-         "drag_calibration.zero_lift_drag"),
-        (lambda d: d.update(thrust_pitch_deg=45.0), "thrust_pitch_deg"),
-    ],
-)  # fmt: skip
-def test_bad_buildup_input_names_the_field(bix3, change, field):
-    d = _dict(bix3)
-    change(d)
-    with pytest.raises(DesignError, match=field.replace(".", r"\.")):
-        FixedWingDesign.from_dict(d)
 
 
 def test_buildup_and_calibration_round_trip(bix3):

@@ -69,6 +69,27 @@ def test_round_trip_and_thrust_override(bix3, tmp_path):
         (lambda d: d.update(wings=3), "wings"),
         (lambda d: d["control_surfaces"]["rudder"].update(mass="x"), "control_surfaces.rudder"),
         (lambda d: d["mass"]["cg"].append(1.0), "mass.cg"),
+        # the drag build-up and its calibration (aero/drag_buildup.py)
+        (
+            lambda d: d["drag_buildup"]["tail_boom"].update(diameter=-0.01),
+            "drag_buildup.tail_boom.diameter",
+        ),
+        (
+            lambda d: d["drag_buildup"]["interference"].update(tail=0.5),
+            "drag_buildup.interference.tail",
+        ),
+        (lambda d: d["drag_buildup"]["surface_finish"].pop("roughness"), "roughness"),
+        (lambda d: d["drag_buildup"]["canopy"].update(shape="bubble"), "shape"),
+        (
+            lambda d: d["drag_buildup"].update(control_surface_gaps="yes"),
+            "drag_buildup.control_surface_gaps",
+        ),
+        (lambda d: d["drag_calibration"].update(source=""), "drag_calibration.source"),
+        (
+            lambda d: d["drag_calibration"].update(zero_lift_drag=2.0),
+            "drag_calibration.zero_lift_drag",
+        ),
+        (lambda d: d.update(thrust_pitch_deg=45.0), "thrust_pitch_deg"),
     ],
 )
 def test_bad_input_names_the_field(bix3, change, field):
