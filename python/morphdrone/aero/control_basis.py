@@ -88,11 +88,16 @@ def design_matrix(alpha_rad, beta_rad, aileron, elevator, rudder):
 
 def evaluate(coefficients: Sequence, sa, sb, aileron, elevator, rudder) -> list:
     """sum_k row_k psi_k for each coefficient row (length N_CONTROL)."""
-    t = terms(sa, sb, aileron, elevator, rudder)
+    return combine(coefficients, terms(sa, sb, aileron, elevator, rudder))
+
+
+def combine(rows: Sequence, terms: Sequence) -> list:
+    """sum_k row[k] terms[k] for each row, summed left to right from 0.0 (numbers or CasADi
+    symbols alike; the rate terms of rate_basis use it too)."""
     out = []
-    for row in coefficients:
+    for row in rows:
         total = 0.0
-        for k in range(N_CONTROL):
-            total = total + row[k] * t[k]
+        for k in range(len(terms)):
+            total = total + row[k] * terms[k]
         out.append(total)
     return out

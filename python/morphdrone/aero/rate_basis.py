@@ -13,6 +13,8 @@ code serves numpy arrays and CasADi symbols.
 
 from __future__ import annotations
 
+from .control_basis import combine
+
 TERMS = ("p", "q", "r", "p*sin(a)", "q*sin(a)", "r*sin(a)")
 N_RATE = len(TERMS)
 EVEN_TERMS = (1, 4)  # q terms: C_D, C_L, C_m
@@ -25,11 +27,4 @@ def terms(sin_a, p_hat, q_hat, r_hat) -> list:
 
 def evaluate(rows, sin_a, p_hat, q_hat, r_hat) -> list:
     """sum_t rows[k][t] chi_t for each row k (rows: sequences of N_RATE numbers or symbols)."""
-    chi = terms(sin_a, p_hat, q_hat, r_hat)
-    out = []
-    for row in rows:
-        acc = 0.0
-        for t in range(N_RATE):
-            acc = acc + row[t] * chi[t]
-        out.append(acc)
-    return out
+    return combine(rows, terms(sin_a, p_hat, q_hat, r_hat))
