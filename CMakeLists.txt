@@ -63,8 +63,10 @@ file(GLOB GENERATOR_DEPS CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/aero/basis.py
      ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/aero/control_basis.py
      ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/aero/rate_basis.py)
+# the named offsets of each variant's parameter vector, for the core's sources (not installed)
+set(GEN_LAYOUT_HEADER ${GEN_DIR}/md_parameter_layout.h)
 add_custom_command(
-  OUTPUT ${GEN_SOURCES}
+  OUTPUT ${GEN_SOURCES} ${GEN_LAYOUT_HEADER}
   COMMAND ${MORPHDRONE_RUN_MODULE} morphdrone.model.generate --out ${GEN_DIR}
   DEPENDS ${GENERATOR_DEPS}
   COMMENT "Generating the model's C code with CasADi"
@@ -79,7 +81,8 @@ add_library(morphdrone_core STATIC
   cpp/src/model.cpp
   cpp/src/model_file.cpp
   cpp/src/problem.cpp
-  cpp/src/solve.cpp)
+  cpp/src/solve.cpp
+  ${GEN_LAYOUT_HEADER})
 if(MORPHDRONE_IPOPT_PLUGIN_INCLUDE_DIRS)
   target_sources(morphdrone_core PRIVATE cpp/src/ldl_solver.cpp cpp/src/supernodal_ldl.cpp)
   # after Ipopt's installed headers, which take precedence where both have a file

@@ -3,6 +3,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "md_parameter_layout.h"
 #include "transcription.hpp"
 
 namespace morphdrone {
@@ -32,11 +33,14 @@ Transcription::Transcription(const Model& model, const Scenario& scenario, const
   if (f_.sparsity_in(0).nnz() != nx_ || f_.sparsity_in(1).nnz() != nxp_ ||
       f_.sparsity_out(0).nnz() != ny_)
     throw std::logic_error("generated knot function does not match layout.hpp");
-  // Environment entries lead the parameter vector (see parameters.py).
-  model_.parameters[0] = scenario.environment.gravity;
-  model_.parameters.segment<3>(1) = scenario.environment.wind;
-  model_.parameters[4] = scenario.environment.air_density;
-  model_.parameters[5] = scenario.environment.air_viscosity;
+  // The scenario owns the environment: its values overwrite the model's environment block here,
+  // and every later evaluation (the result's power and angles too) reads it from model().
+  namespace env = parameter_layout::environment;
+  static_assert(env::wind.size == 3);
+  model_.parameters[env::gravity.offset] = scenario.environment.gravity;
+  model_.parameters.segment<3>(env::wind.offset) = scenario.environment.wind;
+  model_.parameters[env::air_density.offset] = scenario.environment.air_density;
+  model_.parameters[env::air_viscosity.offset] = scenario.environment.air_viscosity;
 
   // segments: one time step per stretch between consecutive checkpoints
   knot_segment_.assign(N_ + 1, 0);

@@ -625,9 +625,7 @@ void fill_result(Transcription& t, const Model& model, const Scenario& sc,
   }
   r.mission_time = r.time[N];
   // aerodynamic angles and the power split
-  Model m = model;
-  m.parameters.head<6>() << sc.environment.gravity, sc.environment.wind, sc.environment.air_density,
-      sc.environment.air_viscosity;
+  const Model& m = t.model();  // the scenario's environment, as the transcription wrote it
   Data data(m);
   r.aero_angles.resize(6, N + 1);
   r.aero_coefficients.resize(18, N + 1);

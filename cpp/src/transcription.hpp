@@ -27,6 +27,8 @@ class Transcription {
     return n;
   }
   int knots() const { return N_; }
+  // The model with the scenario's environment written into its parameters.
+  const Model& model() const { return model_; }
   int nx() const { return nx_; }
   int n_segments() const { return static_cast<int>(segment_knots_.size()); }
   int variable(int knot, int local) const { return knot * nx_ + local; }
