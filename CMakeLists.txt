@@ -92,6 +92,11 @@ if(MORPHDRONE_IPOPT_PLUGIN_INCLUDE_DIRS)
 else()
   target_sources(morphdrone_core PRIVATE cpp/src/ldl_solver_unavailable.cpp)
 endif()
+# the solver by job: TNLP adapter, initial guess, Ipopt options, results, validation
+target_sources(morphdrone_core PRIVATE
+  cpp/src/solver/initial_guess.cpp cpp/src/solver/nlp_adapter.cpp cpp/src/solver/options.cpp
+  cpp/src/solver/results.cpp cpp/src/solver/validation.cpp)
+target_include_directories(morphdrone_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
 add_library(morphdrone::core ALIAS morphdrone_core)
 target_include_directories(morphdrone_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include> $<INSTALL_INTERFACE:include>)
@@ -149,9 +154,10 @@ if(MORPHDRONE_BUILD_TESTS)
   target_link_libraries(fly_straight PRIVATE morphdrone_core)
   add_custom_command(
     OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/twist.model
-    COMMAND ${MORPHDRONE_RUN_MODULE} morphdrone.model.export twist
+    COMMAND ${MORPHDRONE_RUN_MODULE} morphdrone.cli export-model twist
             -o ${CMAKE_CURRENT_BINARY_DIR}/twist.model
     DEPENDS ${GENERATOR_DEPS} ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/model/export.py
+            ${CMAKE_CURRENT_SOURCE_DIR}/python/morphdrone/cli.py
     COMMENT "Exporting the twist example design for the C++ example")
   add_custom_target(example_model ALL DEPENDS ${CMAKE_CURRENT_BINARY_DIR}/twist.model)
   add_test(NAME example_fly_straight
