@@ -186,8 +186,13 @@ def test_reference_comparison(reference_dir):
         assert 0.75 < ratio[key] < 1.25, (key, ratio[key])
     for key in ("CY_rudder", "Cn_rudder"):
         assert 0.65 < ratio[key] < 1.35, (key, ratio[key])
-    # pitch stability of the same sign and order; the elevator's moment has the same sign
-    assert 0.5 < ratio["Cm_alpha"] < 1.5
+    # pitch stability: the slopes (each about its own reference point) both stable, the neutral
+    # points within 10 %, and bix3's centre of mass at the published static margin (2 points)
+    assert table.loc["Cm_alpha", "ours"] < 0 and table.loc["Cm_alpha", "published"] < 0
+    assert 0.9 < ratio["neutral_point_aft"] < 1.1
+    margin = table.loc["static_margin"]
+    assert abs(margin["ours"] - margin["published"]) < 0.02, margin
+    # the elevator's moment has the same sign
     assert table.loc["Cm_elevator", "ours"] < 0 and table.loc["Cm_elevator", "published"] < 0
     # drag: database + build-up + calibration to the wind-tunnel fit; zero-lift drag within 15 %
     # of the published 0.048 and L/D at the level-flight C_L at 10 m/s within 15 %

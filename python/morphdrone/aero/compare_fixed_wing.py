@@ -27,6 +27,11 @@ DEFAULT_REFERENCE = Path(__file__).resolve().parents[3] / ".." / "shared" / "ref
 REFERENCE_FILE = "fixed_wing_bix3.csv"
 SIGN = {"CD": 1.0, "CL": 1.0, "CY": 1.0, "Cl": -1.0, "Cm": 1.0, "Cn": -1.0}
 REYNOLDS_10_MS = 1.225 * 10.0 * 0.18129032258064517 / 1.8375e-5  # ours at 10 m/s
+# The published model's moment reference (its aero frame, bix3.urdf: 0.32 m aft of the nose),
+# reference chord (bix3.toml) and centre of mass (the sum over its links: 0.354 m aft), the paper's
+# published data. Each model's C_m slope is about its own reference point, so the two are
+# compared through the neutral point, which does not depend on it.
+PUBLISHED_POINT_AFT, PUBLISHED_CHORD, PUBLISHED_CG_AFT = 0.32, 0.185, 0.354
 
 
 class PublishedModel:
@@ -63,7 +68,9 @@ FIGURES = (
     ("CL_alpha", "lift slope [1/rad]"),
     ("alpha_zero_lift_deg", "zero-lift angle [deg]"),
     ("CD_zero_lift", "C_D at zero lift"),
-    ("Cm_alpha", "C_m slope [1/rad]"),
+    ("Cm_alpha", "C_m slope about the model's reference point [1/rad]"),
+    ("neutral_point_aft", "neutral point aft of the nose [m]"),
+    ("static_margin", "static margin at the model's centre of mass"),
     ("CY_beta", "C_Y_beta [1/rad]"),
     ("Cn_beta", "C_n_beta [1/rad]"),
     ("Cl_beta", "C_l_beta [1/rad]"),
@@ -152,6 +159,12 @@ def comparison(reference_dir: str | Path = DEFAULT_REFERENCE, ours=None) -> pd.D
         ours = load_fixed_wing_example("bix3").load_aero_model()
     d_theirs = derivatives(theirs, REYNOLDS_10_MS)
     d_ours = derivatives(ours, REYNOLDS_10_MS)
+    ref = ours.reference
+    x_ref, chord, x_cg = -float(ref["point"][0]), float(ref["chord"]), -float(ref["point"][0])
+    for d, x, c, cg in ((d_theirs, PUBLISHED_POINT_AFT, PUBLISHED_CHORD, PUBLISHED_CG_AFT),
+                        (d_ours, x_ref, chord, x_cg)):  # fmt: skip
+        d["neutral_point_aft"] = x - d["Cm_alpha"] / d["CL_alpha"] * c
+        d["static_margin"] = (d["neutral_point_aft"] - cg) / c
     rows = []
     for key, label in FIGURES:
         p, o = d_theirs[key], d_ours[key]

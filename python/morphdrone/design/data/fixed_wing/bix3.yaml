@@ -32,7 +32,7 @@ airframe:                      # aerodynamic geometry, metres, x measured AFT of
   fuselage_airfoil: naca0018
 mass:
   total: 1.012                 # kg, with sensors (public figure)
-  cg: [-0.325, 0.0, 0.01]      # the battery is placed to balance the airframe here (28 % of the mean chord)
+  cg: [-0.339, 0.0, 0.022]     # static margin 12 %, the published model's (see docs/fixed_wing.md); the battery balances it
   components:                  # name, mass [kg], centre [m] (base frame), box size [m]
     - {name: wing, mass: 0.300, center: [-0.35, 0.0, 0.04], size: [0.18, 1.55, 0.02]}
     - {name: fuselage, mass: 0.220, center: [-0.40, 0.0, 0.0], size: [0.80, 0.07, 0.09]}
