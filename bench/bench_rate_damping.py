@@ -42,7 +42,7 @@ class ModelWrench:
     model, at base velocity v (FRD), body rates w (FRD), joint positions s."""
 
     def __init__(self, description):
-        from morphdrone.model.parameters import Environment, pack
+        from morphdrone.model import Environment, pack
         from morphdrone.model.symbolic import SymbolicModel
 
         # still air: the airspeed is the speed of the centre of mass, as in the VLM

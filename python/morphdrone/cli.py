@@ -188,11 +188,12 @@ def with_aero(design, args: argparse.Namespace):
     import dataclasses
 
     from .design import AeroModels
+    from .model.variants import variant_of
 
     fuselage, wing = getattr(args, "fuselage_aero", None), getattr(args, "wing_aero", None)
     if fuselage is None and wing is None:
         return design
-    if getattr(design, "kind", "morphing") == "fixed_wing":
+    if not variant_of(design).morphing_wings:
         raise ValueError("--fuselage-aero/--wing-aero apply to morphing-wing designs only")
 
     def model(flag: str, text: str | None, current: str | None) -> str | None:
@@ -216,16 +217,18 @@ def with_aero(design, args: argparse.Namespace):
 
 def aero_off(design) -> list[str]:
     """The bodies a design flies without aerodynamics (its explicit opt-in), else []."""
-    models = getattr(design, "aero_models", None)
-    return list(models.disabled()) if models is not None else []
+    from .model.variants import variant_of
+
+    # only the morphing designs have per-body model files that can be "none"
+    return list(design.aero_models.disabled()) if variant_of(design).morphing_wings else []
 
 
 def _rate_damping(design) -> dict[str, str]:
     """Whether each aerodynamic body's model has rate-damping terms ("vlm") or none."""
     from .aero.models import rate_damping_of
+    from .model.variants import as_description
 
-    desc = design if hasattr(design, "aero_bodies") else design.to_description()
-    return rate_damping_of(desc)
+    return rate_damping_of(as_description(design))
 
 
 def warn_aero_off(design) -> None:

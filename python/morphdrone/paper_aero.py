@@ -25,6 +25,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .model.variants import variant_of
+
 COEFFICIENT_COLUMNS = ("CD", "CL", "CY", "Cl", "Cm", "Cn")
 BODY_COLUMNS = ("alpha_deg", "beta_deg", "reynolds", *COEFFICIENT_COLUMNS)
 AIRFRAME_COLUMNS = ("alpha_deg", "beta_deg", "airspeed", "aileron_deg", "rudder_deg",
@@ -95,7 +97,7 @@ class PaperTables:
     def needed(self, design: Any) -> list[Path]:
         """The tables `design` flies with; PaperAeroError names what is missing."""
         name = getattr(design, "name", "?")
-        if getattr(design, "kind", "morphing") == "fixed_wing":
+        if not variant_of(design).morphing_wings:
             if name not in self.airframes:
                 have = ", ".join(p.name for p in self.airframes.values()) or "none"
                 raise PaperAeroError(
@@ -209,7 +211,11 @@ class TableFixedWing:
     model_file: str  # absolute path of the fitted FixedWingAeroModel YAML
     table: str  # the table's file name
     table_sha256: str
-    kind = "fixed_wing"
+
+    @property
+    def variant(self) -> str:
+        """The model variant's key (morphdrone.model.variants): the base design's."""
+        return self.base.variant
 
     @property
     def name(self) -> str:
@@ -262,7 +268,7 @@ def with_paper_aero(design: Any, tables: PaperTables, cache: str | Path) -> Any:
 
     cache = Path(cache).resolve()
     needed = tables.needed(design)
-    if getattr(design, "kind", "morphing") == "fixed_wing":
+    if not variant_of(design).morphing_wings:
         (table,) = needed
         model = fit_airframe_table(table, cache, design.name)
         return TableFixedWing(design, str(model), table.name, sha256(table))
@@ -340,7 +346,7 @@ def aero_record(design: Any) -> dict[str, Any]:
                 "airframe": {"table": design.table, "sha256": design.table_sha256,
                              "file": Path(design.model_file).name}}  # fmt: skip
     out: dict[str, Any] = {"source": aero_source(design.to_yaml())}
-    if getattr(design, "kind", "morphing") == "fixed_wing":
+    if not variant_of(design).morphing_wings:
         path = None
         if design.aero_model is not None:
             path = Path(design.aero_model)

@@ -500,7 +500,8 @@ def solve(
     lim = limits_of(desc, options)
     ws = warm_start._to_core() if warm_start is not None else None
     result = _core.solve(model.core, core_sc, lim, opts, ws)
+    variant = model.variant
     meta = {"design": desc.name, "scenario": scenario.name, "controller_weight": psi,
-            "joints_per_wing": desc.joints_per_wing,
-            "kind": getattr(desc, "kind", "morphing")}  # fmt: skip
+            "joints_per_wing": variant.joints_per_wing, "kind": variant.family,
+            "variant": variant.key}  # fmt: skip
     return Trajectory._from_core(result, meta)

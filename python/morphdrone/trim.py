@@ -95,8 +95,9 @@ class _Trimmer:
         from . import _core
 
         desc = model.description
-        if getattr(desc, "kind", "morphing") != "morphing":
-            raise ValueError("trim: only morphing-wing designs (a fixed wing has control surfaces)")
+        if not model.variant.supports_trim:
+            raise ValueError(f"trim: only morphing-wing designs, not variant {model.variant.key} "
+                             "(a fixed wing has control surfaces)")  # fmt: skip
         self._knot = _core.knot
         self.model = model
         self.jpw = desc.joints_per_wing

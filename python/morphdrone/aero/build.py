@@ -36,9 +36,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from morphdrone.aero.conventions import wind_axes
+from morphdrone.aero import rate_basis
+from morphdrone.aero.conventions import COEFFICIENTS, wind_axes
 from morphdrone.aero.database import COLUMNS, write_database
-from morphdrone.design.mass import WingSection
+from morphdrone.aero.geometry import FUSELAGE_COM_AFT, WING_SECTION_CENTROID
+from morphdrone.aero.geometry import FUSELAGE_LENGTH as FUSELAGE_LENGTH
+from morphdrone.aero.geometry import FUSELAGE_WIDTH as FUSELAGE_WIDTH
 
 WING_ASPECT_RATIOS = tuple(np.round(np.arange(1.0, 5.0001, 0.5), 1))
 GEO_TO_FRD = np.diag([-1.0, 1.0, -1.0])  # AeroSandbox geometry axes -> FRD (rotation pi about y)
@@ -123,7 +126,7 @@ def wing_geometry(aspect_ratio: float, chord: float = 0.2) -> BodyGeometry:
         chord * span,
         chord,
         span,
-        ((0.25 + WingSection().centroid) * chord, span / 2, 0.0),
+        ((0.25 + WING_SECTION_CENTROID) * chord, span / 2, 0.0),
         aspect_ratio=float(aspect_ratio),
     )
 
@@ -132,9 +135,7 @@ def wing_geometry(aspect_ratio: float, chord: float = 0.2) -> BodyGeometry:
 # horizontal and a vertical NACA0009 tail. The paper gives no tail dimensions; these are chosen
 # as a sensible small-drone tail and checked against the published fuselage fit (lift slope,
 # C_L and C_m at zero incidence, C_Y_beta and C_n_beta: docs/aerodynamics.md).
-FUSELAGE_LENGTH = 0.75
-FUSELAGE_WIDTH = 0.10
-FUSELAGE_COM = 0.344
+FUSELAGE_COM = FUSELAGE_COM_AFT  # x aft of the nose (AeroSandbox's geometry axes)
 HTAIL = dict(chord=0.10, half_span=0.12, le_x=0.62, incidence_deg=-3.0)
 VTAIL = dict(chord=0.13, height=0.14, le_x=0.62)
 
@@ -437,14 +438,76 @@ RATE_ALPHAS_DEG = (-8.0, -4.0, 0.0, 4.0, 8.0)
 RATE_STEP = 0.02
 
 
+def _shifted(body: BodyGeometry) -> BodyGeometry:
+    """The body with its reference point moved to the origin: AeroSandbox's VLM turns the
+    airplane about the geometry origin, so the rates are about the reference point only there."""
+    import dataclasses
+
+    x0 = np.asarray(body.xyz_ref, float)
+    surfaces = tuple(
+        dataclasses.replace(s, root_le=tuple(float(v) for v in np.asarray(s.root_le) - x0))
+        for s in body.surfaces
+    )
+    return dataclasses.replace(body, surfaces=surfaces, xyz_ref=(0.0, 0.0, 0.0))
+
+
+def rate_derivatives(body: BodyGeometry, alphas_deg, step: float = RATE_STEP) -> pd.DataFrame:
+    """Derivatives of the six coefficients (our convention) in p b/2V, q c/2V, r b/2V at beta 0,
+    from AeroSandbox's VLM with body rates (central differences of +-step; the VLM's forces are
+    quadratic in the rates, so the differences are exact). One row per (alpha, rate)."""
+    import aerosandbox as asb
+
+    geo = _shifted(body)
+    plane = _asb_airplane(geo)
+    qs = 0.5 * geo.s_ref  # rho = 1, V = 1
+    lengths = {"p": geo.b_ref, "q": geo.c_ref, "r": geo.b_ref}
+
+    def coeffs(alpha, p=0.0, q=0.0, r=0.0):
+        op = asb.OperatingPoint(atmosphere=asb.Atmosphere(altitude=0), velocity=1.0, alpha=alpha,
+                                beta=0.0, p=p, q=q, r=r)  # fmt: skip
+        vlm = asb.VortexLatticeMethod(plane, op, xyz_ref=[0.0, 0.0, 0.0], spanwise_resolution=1,
+                                      chordwise_resolution=1)  # fmt: skip
+        res = _configure(vlm, geo).run()
+        rho = float(op.atmosphere.density())
+        f = (np.asarray(res["F_g"], float) / rho / qs) @ GEO_TO_FRD
+        m = (np.asarray(res["M_g"], float) / rho / qs) @ GEO_TO_FRD
+        fw = wind_axes(np.radians(alpha), 0.0).T @ f
+        return np.array([-fw[0], -fw[2], fw[1], m[0] / geo.b_ref, m[1] / geo.c_ref,
+                         m[2] / geo.b_ref])  # CD, CL, CY, Cl, Cm, Cn  # fmt: skip
+
+    rows = []
+    for a in alphas_deg:
+        for name, length in lengths.items():
+            rate = 2.0 * step / length  # rad/s at V = 1 for a nondimensional rate `step`
+            plus, minus = coeffs(a, **{name: rate}), coeffs(a, **{name: -rate})
+            d = (plus - minus) / (2 * step)
+            rows.append({"alpha": a, "rate": name, **dict(zip(COEFFICIENTS, d, strict=True))})
+    return pd.DataFrame(rows)
+
+
+def fit_rates(derivs: pd.DataFrame) -> dict[str, np.ndarray]:
+    """Rate terms (rate_basis.TERMS) by least squares on the derivatives over alpha, with the
+    mirror parity: C_D, C_L, C_m in q^ only, C_Y, C_l, C_n in p^ and r^ only."""
+    out = {}
+    for k in COEFFICIENTS:
+        c = np.zeros(rate_basis.N_RATE)
+        names = ("q",) if k in ("CD", "CL", "Cm") else ("p", "r")
+        for name in names:
+            rows = derivs[derivs["rate"] == name]
+            i = "pqr".index(name)
+            X = np.stack([np.ones(len(rows)), np.sin(np.radians(rows["alpha"]))], axis=1)
+            sol, *_ = np.linalg.lstsq(X, rows[k].to_numpy(), rcond=None)
+            c[i], c[i + 3] = sol
+        out[k] = c
+    return out
+
+
 def rate_terms(geo: BodyGeometry, alphas_deg=RATE_ALPHAS_DEG, step: float = RATE_STEP):
     """(rates, source): the body's rate terms (`morphdrone.aero.rate_basis`, one row of N_RATE
     per coefficient) identified from AeroSandbox's VLM with body rates p, q, r about its
     reference point (the same surfaces and panels as its database), and where they come from.
-    The identification is the fixed-wing airframe's (`morphdrone.aero.fixed_wing`): central
-    differences at beta 0, least squares over alpha with the mirror parity."""
-    from morphdrone.aero.fixed_wing import fit_rates, rate_derivatives
-
+    The identification is also the fixed-wing airframe's (`morphdrone.aero.fixed_wing`):
+    central differences at beta 0, least squares over alpha with the mirror parity."""
     derivs = rate_derivatives(geo, alphas_deg, step)
     rates = fit_rates(derivs)
     at0 = derivs[derivs["alpha"] == 0.0].set_index("rate") if 0.0 in alphas_deg else None

@@ -1,5 +1,5 @@
-"""`morphdrone aero build | fit | rates | plot`: the aerodynamic database, its identification,
-the rate-damping terms, plots.
+"""`morphdrone aero build | fit | rates | plot | fixed-wing`: the aerodynamic database, its
+identification, the rate-damping terms, plots, and a fixed-wing airframe's model.
 
 Results go to stdout, logs and progress to stderr; bad input exits with code 2 and a one-line
 error. `add_parser(subparsers)` registers the command in the top-level `morphdrone` CLI;
@@ -107,6 +107,33 @@ def _plot(args) -> int:
     return 0
 
 
+def _fixed_wing(args) -> int:
+    import pandas as pd
+
+    from morphdrone.aero.fixed_wing import build_model
+    from morphdrone.design import DesignError
+    from morphdrone.design.fixed_wing import (
+        FixedWingDesign,
+        fixed_wing_example_names,
+        load_fixed_wing_example,
+    )
+
+    try:
+        if args.design in fixed_wing_example_names():
+            design = load_fixed_wing_example(args.design)
+        else:
+            design = FixedWingDesign.from_yaml(args.design)
+    except (DesignError, OSError) as err:
+        raise _BadInput(str(err)) from err
+    db = None if args.from_database is None else pd.read_csv(args.from_database)
+    model = build_model(design, database_out=args.database, database=db)
+    model.to_yaml(args.output)
+    for k, m in model.fit_metrics.items():
+        print(f"{k}: R^2 {m.get('r2', float('nan')):.6f}", file=sys.stderr)
+    print(args.output)
+    return 0
+
+
 def add_parser(subparsers) -> argparse.ArgumentParser:
     from morphdrone.cli import HelpFormatter
 
@@ -184,6 +211,18 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help="Reynolds number of the surfaces (default: the model's reference)")
     p.add_argument("-o", "--output", type=Path, required=True, help="figure (PNG)")
     p.set_defaults(func=_plot)
+
+    w = sub.add_parser("fixed-wing", help="build and fit the aerodynamic model of a fixed-wing "
+                       "design (AeroSandbox VLM + NeuralFoil, drag build-up)",
+                       formatter_class=HelpFormatter)  # fmt: skip
+    w.add_argument("design", help="a fixed-wing design YAML or a shipped one (bix3)")
+    w.add_argument("-o", "--output", type=Path, required=True, help="model YAML to write")
+    w.add_argument("--database", type=Path, default=None,
+                   help="also write the VLM + NeuralFoil database CSV here")  # fmt: skip
+    w.add_argument("--from-database", type=Path, default=None,
+                   help="use this database CSV (written by --database for the same airframe) "
+                   "instead of building it")  # fmt: skip
+    w.set_defaults(func=_fixed_wing)
     return aero
 
 

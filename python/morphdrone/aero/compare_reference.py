@@ -23,8 +23,8 @@ import pandas as pd
 from morphdrone.aero.build import FUSELAGE_COM, FUSELAGE_LENGTH, WING_ASPECT_RATIOS
 from morphdrone.aero.conventions import PAPER_WING_MOMENT_OFFSET, from_paper
 from morphdrone.aero.fit import fit_database
+from morphdrone.aero.geometry import WING_SECTION_CENTROID
 from morphdrone.aero.models import AeroModel, load_shipped
-from morphdrone.design.mass import WingSection
 
 DEFAULT_REFERENCE = Path(__file__).resolve().parents[3].parent / "shared" / "reference"
 REYNOLDS = {"wing": 2e5, "fuselage": 6e5}  # the paper's Fig. 3 uses Re 2e5 for wings
@@ -89,7 +89,7 @@ def compare(reference_dir: Path = DEFAULT_REFERENCE) -> pd.DataFrame:
         )
         # Our reference point, in reference chords behind the leading edge / nose.
         if body == "wing":
-            x_ref = 0.25 + WingSection().centroid
+            x_ref = 0.25 + WING_SECTION_CENTROID
         else:
             x_ref = FUSELAGE_COM / FUSELAGE_LENGTH
         x_ac = x_ref + ours.neutral_offset

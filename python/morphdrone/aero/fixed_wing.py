@@ -34,7 +34,15 @@ import pandas as pd
 import yaml
 
 from morphdrone.aero import basis, control_basis, rate_basis
-from morphdrone.aero.build import BodyGeometry, Grid, Surface, coefficients, vlm_quadratic_forms
+from morphdrone.aero.build import (
+    BodyGeometry,
+    Grid,
+    Surface,
+    coefficients,
+    fit_rates,
+    rate_derivatives,
+    vlm_quadratic_forms,
+)
 from morphdrone.aero.conventions import COEFFICIENTS
 from morphdrone.aero.drag_buildup import (
     BluffPart,
@@ -596,74 +604,6 @@ def level_lift_coefficient(mass: float, area: float, airspeed: float, g: float =
     return 2.0 * mass * g / (AIR_DENSITY * airspeed**2 * area)
 
 
-def _shifted(body: BodyGeometry) -> BodyGeometry:
-    """The body with its reference point moved to the origin: AeroSandbox's VLM turns the
-    airplane about the geometry origin, so the rates are about the reference point only there."""
-    import dataclasses
-
-    x0 = np.asarray(body.xyz_ref, float)
-    surfaces = tuple(
-        dataclasses.replace(s, root_le=tuple(float(v) for v in np.asarray(s.root_le) - x0))
-        for s in body.surfaces
-    )
-    return dataclasses.replace(body, surfaces=surfaces, xyz_ref=(0.0, 0.0, 0.0))
-
-
-def rate_derivatives(body: BodyGeometry, alphas_deg=RATE_ALPHAS_DEG,
-                     step: float = RATE_STEP) -> pd.DataFrame:  # fmt: skip
-    """Derivatives of the six coefficients (our convention) in p b/2V, q c/2V, r b/2V at beta 0,
-    from AeroSandbox's VLM with body rates (central differences of +-step; the VLM's forces are
-    quadratic in the rates, so the differences are exact). One row per (alpha, rate)."""
-    import aerosandbox as asb
-
-    from morphdrone.aero.build import GEO_TO_FRD, _asb_airplane, _configure
-    from morphdrone.aero.conventions import wind_axes
-
-    geo = _shifted(body)
-    plane = _asb_airplane(geo)
-    qs = 0.5 * geo.s_ref  # rho = 1, V = 1
-    lengths = {"p": geo.b_ref, "q": geo.c_ref, "r": geo.b_ref}
-
-    def coeffs(alpha, p=0.0, q=0.0, r=0.0):
-        op = asb.OperatingPoint(atmosphere=asb.Atmosphere(altitude=0), velocity=1.0, alpha=alpha,
-                                beta=0.0, p=p, q=q, r=r)  # fmt: skip
-        vlm = asb.VortexLatticeMethod(plane, op, xyz_ref=[0.0, 0.0, 0.0], spanwise_resolution=1,
-                                      chordwise_resolution=1)  # fmt: skip
-        res = _configure(vlm, geo).run()
-        rho = float(op.atmosphere.density())
-        f = (np.asarray(res["F_g"], float) / rho / qs) @ GEO_TO_FRD
-        m = (np.asarray(res["M_g"], float) / rho / qs) @ GEO_TO_FRD
-        fw = wind_axes(np.radians(alpha), 0.0).T @ f
-        return np.array([-fw[0], -fw[2], fw[1], m[0] / geo.b_ref, m[1] / geo.c_ref,
-                         m[2] / geo.b_ref])  # CD, CL, CY, Cl, Cm, Cn  # fmt: skip
-
-    rows = []
-    for a in alphas_deg:
-        for name, length in lengths.items():
-            rate = 2.0 * step / length  # rad/s at V = 1 for a nondimensional rate `step`
-            plus, minus = coeffs(a, **{name: rate}), coeffs(a, **{name: -rate})
-            d = (plus - minus) / (2 * step)
-            rows.append({"alpha": a, "rate": name, **dict(zip(COEFFICIENTS, d, strict=True))})
-    return pd.DataFrame(rows)
-
-
-def fit_rates(derivs: pd.DataFrame) -> dict[str, np.ndarray]:
-    """Rate terms (rate_basis.TERMS) by least squares on the derivatives over alpha, with the
-    mirror parity: C_D, C_L, C_m in q^ only, C_Y, C_l, C_n in p^ and r^ only."""
-    out = {}
-    for k in COEFFICIENTS:
-        c = np.zeros(rate_basis.N_RATE)
-        names = ("q",) if k in ("CD", "CL", "Cm") else ("p", "r")
-        for name in names:
-            rows = derivs[derivs["rate"] == name]
-            i = "pqr".index(name)
-            X = np.stack([np.ones(len(rows)), np.sin(np.radians(rows["alpha"]))], axis=1)
-            sol, *_ = np.linalg.lstsq(X, rows[k].to_numpy(), rcond=None)
-            c[i], c[i + 3] = sol
-        out[k] = c
-    return out
-
-
 def build_model(design, grid: Grid = GRID, deflections_deg=DEFLECTIONS_DEG, progress: bool = True,
                 database_out: str | Path | None = None,
                 database: pd.DataFrame | None = None) -> FixedWingAeroModel:  # fmt: skip
@@ -707,7 +647,8 @@ def build_model(design, grid: Grid = GRID, deflections_deg=DEFLECTIONS_DEG, prog
         cal = calibrate_drag(model, calibration, geo.mean_chord, cl_level)
     model.drag = drag_breakdown(estimate, buildup, cal, calibration, geo, re, a_zl)
     t0 = time.perf_counter()
-    derivs = rate_derivatives(airframe_body(geo, design._aero_reference_geo()))
+    derivs = rate_derivatives(airframe_body(geo, design._aero_reference_geo()), RATE_ALPHAS_DEG,
+                              RATE_STEP)  # fmt: skip
     model.rates = fit_rates(derivs)
     model.rate_source = {
         "tool": "AeroSandbox VortexLatticeMethod with body rates p, q, r about the reference "
@@ -756,39 +697,3 @@ def drag_breakdown(estimate: float, buildup: Buildup | None, cal: dict | None,
         }  # fmt: skip
     out["zero_lift"]["total"] = float(total)
     return out
-
-
-def main(argv=None) -> int:
-    import argparse
-
-    parser = argparse.ArgumentParser(
-        description="Build and fit the aerodynamic model of a fixed-wing design "
-        "(`python -m morphdrone.aero.fixed_wing bix3 -o fixed_wing_bix3.yaml`)."
-    )
-    parser.add_argument("design", help="a fixed-wing design YAML or a shipped one (bix3)")
-    parser.add_argument("-o", "--output", required=True, help="model YAML to write")
-    parser.add_argument("--database", help="also write the VLM + NeuralFoil database CSV here")
-    parser.add_argument("--from-database", help="use this database CSV (written by --database "
-                        "for the same airframe) instead of building it")  # fmt: skip
-    args = parser.parse_args(argv)
-    from morphdrone.design.fixed_wing import (
-        FixedWingDesign,
-        fixed_wing_example_names,
-        load_fixed_wing_example,
-    )
-
-    if args.design in fixed_wing_example_names():
-        design = load_fixed_wing_example(args.design)
-    else:
-        design = FixedWingDesign.from_yaml(args.design)
-    db = None if args.from_database is None else pd.read_csv(args.from_database)
-    model = build_model(design, database_out=args.database, database=db)
-    model.to_yaml(args.output)
-    for k, m in model.fit_metrics.items():
-        print(f"{k}: R^2 {m.get('r2', float('nan')):.6f}", file=sys.stderr)
-    print(args.output)
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

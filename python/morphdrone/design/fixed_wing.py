@@ -40,10 +40,11 @@ from morphdrone.model.description import (
 )
 from morphdrone.model.fixed_wing import (
     CONTROL_JOINTS,
-    KIND,
     ControlAeroModelCoefficients,
     FixedWingDescription,
 )
+
+KIND = "fixed_wing"  # the design file's `kind`
 
 FRD = np.diag([1.0, -1.0, -1.0])  # FRD axes expressed in the FLU base
 # Joint axes in the base (FLU) so that a positive angle is the aeronautical positive deflection:
@@ -246,7 +247,10 @@ class FixedWingDesign:
     drag_buildup: DragBuildupGeometry | None = None
     drag_calibration: DragCalibration | None = None
 
-    kind = KIND
+    @property
+    def variant(self) -> str:
+        """The model variant's key (morphdrone.model.variants)."""
+        return "fw"
 
     # ------------------------------------------------------------------ I/O
     @classmethod

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from morphdrone.aero import geometry
 from morphdrone.design.catalogs import PropulsionUnitSpec, ServomotorSpec
 from morphdrone.model.description import Inertia, Placement
 
@@ -20,10 +21,10 @@ from morphdrone.model.description import Inertia, Placement
 # principal inertia is the one of the published URDFs (rounded: 2.90e-4, 7.41e-3,
 # 7.45e-3); its principal axes are the base axes.
 FUSELAGE_MASS = 0.55
-FUSELAGE_COM = (-0.344, 0.0, 0.0)
+FUSELAGE_COM = (-geometry.FUSELAGE_COM_AFT, 0.0, 0.0)
 FUSELAGE_INERTIA = (0.00029015955, 0.0074080147, 0.0074511885)
-FUSELAGE_LENGTH = 0.75
-FUSELAGE_WIDTH = 0.10
+FUSELAGE_LENGTH = geometry.FUSELAGE_LENGTH
+FUSELAGE_WIDTH = geometry.FUSELAGE_WIDTH
 
 # The published URDFs give every propulsion unit the same inertia whatever its mass: a disc-like
 # body at the nose, 7.5e-5 kg m^2 about the thrust axis and 3.7625e-5 about the two others.
@@ -45,7 +46,7 @@ class WingSection:
 
     density: float = 30.34  # kg/m^3, EPS (the published designs' value)
     area: float = 0.06103569495243243  # density * area = 1.8518229848568 kg/m^3 (published)
-    centroid: float = 0.17218332  # behind the quarter chord, the published constant
+    centroid: float = geometry.WING_SECTION_CENTROID  # behind the quarter chord (published)
     x2: float = 0.054914394  # chordwise radius of gyration^2 about the centroid
     z2: float = 4.5866162e-4  # thickness-wise radius of gyration^2
 

@@ -9,7 +9,7 @@ massless fixed links: `prop_frame` (thrust along +x), `aero_frame_fuselage`,
 `aero_frame_<side>_wing` (FRD), `collision_nose`, `collision_tail`,
 `collision_<side>_wing_leading_edge`, `collision_<side>_wing_trailing_edge`.
 
-Import (`design_from_urdf`): URDFs like the paper's published opt*.urdf, whose fuselage
+Import (`Design.from_urdf`): URDFs like the paper's published opt*.urdf, whose fuselage
 link is FRD (pi about x from the FLU root_link) and whose wing link frames are ours turned by pi
 about their y axis (x aft). See docs/design.md.
 """
@@ -19,13 +19,14 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import tomllib
 
 from morphdrone.design import mass as massmod
-from morphdrone.design.design import (
+from morphdrone.design.errors import DesignError
+from morphdrone.design.family import (
     FRD,
     JOINT_AXES,
     JOINT_KINDS,
@@ -33,17 +34,19 @@ from morphdrone.design.design import (
     SIDES,
     WING_Y,
     AeroModels,
-    Design,
     JointSpec,
     WingGeometry,
     base_collision_points,
     joint_name,
     link_bodies,
     link_name,
+    rpy_matrix,
     wing_collision_points,
 )
-from morphdrone.design.errors import DesignError
 from morphdrone.model.description import Inertia, Placement
+
+if TYPE_CHECKING:
+    from morphdrone.design.design import Design
 
 BASE_LINK = "base"
 
@@ -173,8 +176,6 @@ def _parse_origin(el: ET.Element | None) -> Placement:
     o = el.find("origin")
     xyz = [float(v) for v in o.get("xyz", "0 0 0").split()]
     rpy = [float(v) for v in o.get("rpy", "0 0 0").split()]
-    from morphdrone.design.design import rpy_matrix
-
     return Placement(rpy_matrix(*rpy), np.array(xyz))
 
 
@@ -280,10 +281,13 @@ def _identify_servo(u: _Urdf, body: Inertia, joint: ET.Element, catalog) -> str:
     return found[0]
 
 
-def design_from_urdf(urdf_path: str | Path, toml_path: str | Path | None = None) -> Design:
-    """A `Design` from a URDF of the published family (and its TOML, for the chord, the thrust
-    limit and the controller weight; without it they come from the wing inertial, the
-    propulsion unit's mass and the default psi)."""
+def design_fields_from_urdf(
+    urdf_path: str | Path, toml_path: str | Path | None = None
+) -> dict[str, Any]:
+    """The fields of a `Design` (`Design(**fields)`, which `Design.from_urdf` builds) from a URDF
+    of the published family (and its TOML, for the chord, the thrust limit and the controller
+    weight; without it they come from the wing inertial, the propulsion unit's mass and the
+    default psi)."""
     urdf_path = Path(urdf_path)
     u = _Urdf(urdf_path)
     toml: dict[str, Any] = {}
@@ -346,7 +350,7 @@ def design_from_urdf(urdf_path: str | Path, toml_path: str | Path | None = None)
         raise u.error(f"propulsion unit (mass {prop_mass:g}, thrust {thrust}) matches {units}")
     weight = float(toml.get("controller_parameters", {}).get("weight_time_energy", 20.0))
 
-    design = Design(
+    fields = dict(
         wing=geometry,
         joints=tuple(JointSpec(k, s) for k, s in zip(kinds["right"], servos["right"], strict=True)),
         propulsion_unit=units[0],
@@ -355,13 +359,13 @@ def design_from_urdf(urdf_path: str | Path, toml_path: str | Path | None = None)
         aero_models=AeroModels(),
     )
     # the rebuilt design must reproduce the file's wings and left root
-    ours = massmod.wing_inertia(design.wing.chord, design.wing.span)
+    ours = massmod.wing_inertia(geometry.chord, geometry.span)
     if not _close(ours.mass, wing.mass, 1e-6):
         raise u.error(f"wing mass {wing.mass:g} differs from chord/span's {ours.mass:g}")
-    left = design.wing.root_placement("left")
+    left = geometry.root_placement("left")
     if not (
         np.allclose(left.rotation, roots["left"].rotation, atol=1e-9)
         and np.allclose(left.translation, roots["left"].translation, atol=1e-9)
     ):
         raise u.error("the left wing is not the mirror image of the right one")
-    return design
+    return fields

@@ -8,9 +8,20 @@ import threading
 import numpy as np
 
 from .description import ModelDescription
-from .parameters import Environment, pack
+from .parameters import Environment
+from .variants import VARIANTS, ModelVariant, as_description, get_variant, pack, variant_of
 
-__all__ = ["Model", "ModelDescription", "Environment", "pack"]
+__all__ = [
+    "Model",
+    "ModelDescription",
+    "Environment",
+    "pack",
+    "VARIANTS",
+    "ModelVariant",
+    "as_description",
+    "get_variant",
+    "variant_of",
+]
 
 
 class Model:
@@ -20,18 +31,12 @@ class Model:
     ``qvel = [v, omega, s_dot]`` with v and omega in base coordinates."""
 
     def __init__(self, design_or_description, environment: Environment | None = None):
-        from .. import _core
-
-        desc = design_or_description
-        if not isinstance(desc, ModelDescription) and not hasattr(desc, "control_joints"):
-            desc = desc.to_description()
+        desc = as_description(design_or_description)
         self.description = desc
+        self.variant = variant_of(desc)
         self.environment = environment or Environment()
-        self.parameters = pack(desc, self.environment)
-        if getattr(desc, "kind", "morphing") == "fixed_wing":
-            self.core = _core.Model.fixed_wing(self.parameters)
-        else:
-            self.core = _core.Model(desc.joints_per_wing, self.parameters)
+        self.parameters = self.variant.pack(desc, self.environment)
+        self.core = self.variant.core_model(self.parameters)
         self._local = threading.local()  # one work buffer per thread
 
     @property

@@ -144,6 +144,14 @@ class ModelDescription:
     angular_acceleration_limit: float = 10.0  # |omega_dot| [rad/s^2]
 
     @property
+    def variant(self) -> str:
+        """The model variant's key (model/variants.py): "n<joints per wing>"."""
+        return f"n{self.joints_per_wing}"
+
+    def to_description(self) -> ModelDescription:
+        return self
+
+    @property
     def joints_per_wing(self) -> int:
         return len(self.wings[0].joints)
 

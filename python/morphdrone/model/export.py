@@ -1,10 +1,11 @@
 """A drone's model as a plain text file for the C++ API (`morphdrone::load_model_file`), so that
 tools embedding the C++ core need no Python at run time.
 
-Format `morphdrone-model/1`: one entry a line, `name value...`: `joints_per_wing` (or
-`kind fixed_wing` for the fixed-wing variant),
-`controller_weight`, `parameters` (the runtime parameter vector of parameters.py) and the limits
-of the optimiser (`joint_position_lower`, ..., `time_step_max`).
+Format `morphdrone-model/1`: one entry a line, `name value...`: the variant's entries
+(`joints_per_wing N`, or `kind fixed_wing` for the fixed-wing variant: `ModelVariant.
+model_file_head`), `controller_weight`, `parameters` (the runtime parameter vector of the
+variant's layout) and the limits of the optimiser (`joint_position_lower`, ..., `speed`, ...).
+The command is `morphdrone export-model DESIGN -o FILE`.
 """
 
 from __future__ import annotations
@@ -13,13 +14,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .description import ModelDescription
-from .parameters import Environment, pack
+from .parameters import Environment
+from .variants import Description, as_description, variant_of
 
 FORMAT = "morphdrone-model/1"
 
 
-def limit_entries(desc: ModelDescription) -> dict[str, list[float]]:
+def limit_entries(desc: Description) -> dict[str, list[float]]:
     joints = desc.joints
     return {
         "joint_position_lower": [j.position_limits[0] for j in joints],
@@ -40,48 +41,14 @@ def limit_entries(desc: ModelDescription) -> dict[str, list[float]]:
 
 def export_model(design_or_description, path: str | Path,
                  environment: Environment | None = None) -> Path:  # fmt: skip
-    desc = design_or_description
-    if not isinstance(desc, ModelDescription) and not hasattr(desc, "control_joints"):
-        desc = desc.to_description()
-    if getattr(desc, "kind", "morphing") == "fixed_wing":
-        head = ["kind fixed_wing"]
-    else:
-        head = [f"joints_per_wing {desc.joints_per_wing}"]
-    lines = [FORMAT, f"name {desc.name}", *head,
+    desc = as_description(design_or_description)
+    variant = variant_of(desc)
+    lines = [FORMAT, f"name {desc.name}", *variant.model_file_head(),
              f"controller_weight {desc.controller_weight!r}"]  # fmt: skip
-    values = pack(desc, environment)
+    values = variant.pack(desc, environment)
     lines.append("parameters " + " ".join(repr(float(v)) for v in values))
     for name, vals in limit_entries(desc).items():
         lines.append(name + "".join(f" {float(v)!r}" for v in vals))
     path = Path(path)
     path.write_text("\n".join(lines) + "\n")
     return path
-
-
-def main(argv=None) -> int:
-    import argparse
-    import sys
-
-    parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("design", help="design YAML, published-family URDF or shipped example")
-    parser.add_argument("-o", "--output", required=True, type=Path)
-    args = parser.parse_args(argv)
-    from ..design import Design, design_from_yaml, design_names, load_builtin
-
-    try:
-        if args.design in design_names():
-            design = load_builtin(args.design)
-        elif args.design.endswith(".urdf"):
-            toml = Path(args.design).with_suffix(".toml")
-            design = Design.from_urdf(args.design, toml if toml.exists() else None)
-        else:
-            design = design_from_yaml(args.design)
-    except (ValueError, FileNotFoundError) as err:
-        print(f"error: {err}", file=sys.stderr)
-        return 2
-    print(export_model(design, args.output))
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -57,7 +57,6 @@ from .parameters import (
 from .symbolic import Link, SymbolicModel, _inertia, _rotation
 
 SX = ca.SX
-KIND = "fixed_wing"
 CONTROL_JOINTS = ("aileron", "elevator", "rudder")
 N_CONTROL_JOINTS = len(CONTROL_JOINTS)
 
@@ -87,9 +86,13 @@ class FixedWingDescription:
     angular_rate_limit: float = 1.0
     angular_acceleration_limit: float = 10.0
 
-    kind = KIND
-    joints_per_wing = None  # not a morphing variant
-    wings = ()  # no morphing wings
+    @property
+    def variant(self) -> str:
+        """The model variant's key (model/variants.py)."""
+        return "fw"
+
+    def to_description(self) -> FixedWingDescription:
+        return self
 
     @property
     def joints(self) -> list[Joint]:
@@ -119,8 +122,6 @@ def _fields() -> list[tuple[str, int]]:
 
 class FixedWingLayout(ParameterLayout):
     """Offsets of the named blocks of the fixed-wing parameter vector."""
-
-    kind = KIND
 
     def __init__(self) -> None:
         self._set_fields(_fields())
@@ -172,7 +173,7 @@ class FixedWingModel(SymbolicModel):
     """The fixed-wing expressions over symbolic parameters, with SymbolicModel's interface."""
 
     def __init__(self) -> None:  # noqa: D107 (SymbolicModel's set-up does not apply)
-        self.n = "fw"  # names the generated functions (renamed md_*_fw_* by generate.py)
+        self.key = "fw"  # names the generated functions (model/variants.py)
         self.nj = N_CONTROL_JOINTS
         self.layout = FixedWingLayout()
         self.params = SX.sym("params", self.layout.size)

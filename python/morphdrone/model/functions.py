@@ -20,7 +20,7 @@ def _base_state(model: SymbolicModel, qpos, qvel):
 
 
 def model_functions(model: SymbolicModel) -> list[ca.Function]:
-    nj, n = model.nj, model.n
+    nj = model.nj
     nq, nv = 7 + nj, 6 + nj
     qpos, qvel, qacc = SX.sym("qpos", nq), SX.sym("qvel", nv), SX.sym("qacc", nv)
     params = model.params
@@ -68,7 +68,7 @@ def model_functions(model: SymbolicModel) -> list[ca.Function]:
     joint_power = model.joint_power(s_dot, tau_in)
     powers = ca.vertcat(model.propeller_power(thrust), *joint_power)
 
-    pre = f"md_model_n{n}_"
+    pre = f"md_model_{model.key}_"
     functions = [
         ca.Function(pre + "rnea", [qpos, qvel, qacc, params], [tau]),
         ca.Function(pre + "mass_matrix", [qpos, params], [M]),

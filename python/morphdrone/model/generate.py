@@ -15,44 +15,20 @@ import casadi as ca
 
 from .functions import model_functions
 from .knot import knot_derivatives
-from .symbolic import SymbolicModel
+from .variants import VARIANTS, get_variant
 
-VARIANTS = (0, 1, 2, 3)
-FIXED_WING = "fw"  # the fixed-wing variant (model/fixed_wing.py): md_model_fw_*, md_knot_fw*
-ALL_VARIANTS = (*VARIANTS, FIXED_WING)
-
-
-def _renamed(f: ca.Function, old: str, new: str) -> ca.Function:
-    args = f.sx_in()
-    return ca.Function(f.name().replace(old, new), args, f.call(args), f.name_in(), f.name_out())
-
-
-def functions_of_variant(n: int | str) -> list[ca.Function]:
-    if n == FIXED_WING:
-        from .fixed_wing import FixedWingModel
-
-        model = FixedWingModel()
-        fs = [*model_functions(model), *knot_derivatives(model)]
-        # model_functions and knot_function name variants "n<N>"; this one is "fw".
-        return [_renamed(f, "_nfw", "_fw") for f in fs]
-    model = SymbolicModel(int(n))
-    return [*model_functions(model), *knot_derivatives(model)]
-
-
+ALL_VARIANTS = tuple(VARIANTS)  # "n0".."n3", "fw"
 LAYOUT_HEADER = "md_parameter_layout.h"
 # The environment block: written by the C++ from the scenario, so every variant must place it at
 # the same offsets (the header checks it).
 ENVIRONMENT_BLOCKS = ("gravity", "wind", "air_density", "air_viscosity")
 
 
-def _layout_of(n: int | str):
-    if n == FIXED_WING:
-        from .fixed_wing import FixedWingLayout
-
-        return FixedWingLayout()
-    from .parameters import ParameterLayout
-
-    return ParameterLayout(int(n))
+def functions_of_variant(key: str) -> list[ca.Function]:
+    """The generated functions of one variant, named by its key (md_model_<key>_*,
+    md_knot_<key>)."""
+    model = get_variant(key).symbolic()
+    return [*model_functions(model), *knot_derivatives(model)]
 
 
 def _cpp_name(block: str) -> str:
@@ -74,18 +50,17 @@ def layout_header(variants=ALL_VARIANTS) -> str:
         "  int size;",
         "};",
     ]
-    keys = []
-    for n in variants:
-        key = n if n == FIXED_WING else f"n{n}"
-        keys.append(key)
-        layout = _layout_of(n)
+    keys = [get_variant(key).key for key in variants]
+    for key in keys:
+        layout = get_variant(key).layout()
         lines += ["", f"namespace {key} {{", f"constexpr int size = {layout.size};"]
         lines += [
             f"constexpr Block {_cpp_name(name)}{{{k}, {size}}};"
             for name, (k, size) in layout.offsets.items()
         ]
         lines.append(f"}}  // namespace {key}")
-    lines += ["", "// The environment: the same blocks in every variant.", "namespace environment {"]
+    lines += ["", "// The environment: the same blocks in every variant."]
+    lines.append("namespace environment {")
     lines += [f"constexpr Block {b} = {keys[0]}::{b};" for b in ENVIRONMENT_BLOCKS]
     lines.append("}  // namespace environment")
     for key in keys[1:]:
@@ -106,8 +81,8 @@ def generate(out: Path, variants=ALL_VARIANTS) -> list[Path]:
     if not header.exists() or header.read_text() != text:
         header.write_text(text)
     written = [header]
-    for n in variants:
-        for f in functions_of_variant(n):
+    for key in variants:
+        for f in functions_of_variant(key):
             name = f.name()
             gen = ca.CodeGenerator(name + ".c", {"with_header": True, "casadi_int": "long long"})
             gen.add(f)
@@ -124,10 +99,13 @@ def main(argv=None) -> int:
         "--variants",
         nargs="*",
         default=list(ALL_VARIANTS),
-        help="joints per wing 0..3 and/or 'fw' (fixed wing)",
+        help=f"variant keys ({', '.join(ALL_VARIANTS)}: joints per wing 0..3, fixed wing)",
     )
     args = parser.parse_args(argv)
-    variants = [v if v == FIXED_WING else int(v) for v in map(str, args.variants)]
+    try:
+        variants = [get_variant(v).key for v in args.variants]
+    except ValueError as err:
+        parser.error(str(err))
     generate(args.out, variants)
     return 0
 

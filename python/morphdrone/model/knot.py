@@ -131,7 +131,7 @@ def knot_function(model: SymbolicModel) -> ca.Function:
     ny = sum(n for _, n in output_sizes(nj))
     assert y.shape[0] == ny, (y.shape, ny)
     return ca.Function(
-        f"md_knot_n{model.n}",
+        f"md_knot_{model.key}",
         [x, xp, dt, model.params],
         [y],
         ["x", "x_prev", "dt", "params"],

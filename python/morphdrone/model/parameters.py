@@ -165,12 +165,11 @@ def _placement_entries(p: Placement) -> tuple[list[float], list[float]]:
     return list(R.flatten(order="F")), list(np.asarray(p.translation, dtype=float))
 
 
-def pack(description: ModelDescription, environment: Environment | None = None) -> np.ndarray:
-    """The parameter vector of a described drone in an environment."""
-    if getattr(description, "kind", "morphing") == "fixed_wing":
-        from .fixed_wing import pack_fixed_wing
-
-        return pack_fixed_wing(description, environment)
+def pack_morphing(
+    description: ModelDescription, environment: Environment | None = None
+) -> np.ndarray:
+    """The parameter vector of a described morphing drone in an environment (any variant:
+    `morphdrone.model.variants.pack`)."""
     layout = ParameterLayout(description.joints_per_wing)
     values = np.zeros(layout.size)
     put = block_writer(layout.offsets, values)

@@ -93,6 +93,7 @@ class SymbolicModel:
 
     def __init__(self, joints_per_wing: int):
         self.n = joints_per_wing
+        self.key = f"n{joints_per_wing}"  # names the generated functions (model/variants.py)
         self.nj = 2 * joints_per_wing
         self.layout = ParameterLayout(joints_per_wing)
         self.params = SX.sym("params", self.layout.size)

@@ -27,6 +27,8 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Circle, Rectangle  # noqa: E402
 
+from ..model.variants import as_description, variant_of  # noqa: E402
+
 # Colours of the paper's figures: red obstacles, green checkpoints, blue start.
 OBSTACLE_COLOR = "#d62728"
 CHECKPOINT_COLOR = "#2ca02c"
@@ -38,10 +40,8 @@ MISSION_PLOTS = ("top_view", "speed", "joint_angles", "joint_torques", "thrust",
 
 
 def _description(design: Any) -> Any:
-    """A ModelDescription from a Design or a ModelDescription (or None)."""
-    if design is None or hasattr(design, "joints_per_wing"):
-        return design
-    return design.to_description()
+    """The model description of a design or a description (or None)."""
+    return None if design is None else as_description(design)
 
 
 def _checkpoint_times(traj: Any, scenario: Any) -> list[float]:
@@ -73,7 +73,7 @@ def wing_outlines(model: Any, traj: Any, knots: Sequence[int]) -> list[dict[str,
     rigid wing), which is where the wing meets the fuselage.
     """
     desc = model.description
-    fixed_wing = getattr(desc, "kind", "morphing") == "fixed_wing"
+    fixed_wing = not variant_of(desc).morphing_wings
     out = []
     for k in knots:
         q = np.concatenate([traj.position[:, k], traj.quaternion[:, k], traj.joint_positions[:, k]])
@@ -181,13 +181,14 @@ def plot_speed(traj: Any, scenario: Any, ax: Axes | None = None, label: str | No
 
 
 def _is_fixed_wing(desc: Any) -> bool:
-    return getattr(desc, "kind", "morphing") == "fixed_wing"
+    return not variant_of(desc).morphing_wings
 
 
 def _panel_joints(desc: Any) -> int:
     """Panels of the joint plots: the right wing's joints (the left mirror joint shares each
     panel), or every control surface of a fixed wing."""
-    return desc.n_joints if _is_fixed_wing(desc) else desc.joints_per_wing
+    v = variant_of(desc)
+    return v.joints_per_wing if v.morphing_wings else v.n_joints
 
 
 def _joint_grid(desc: Any, title: str) -> tuple[Figure, list[Axes]]:
