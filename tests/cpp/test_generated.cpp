@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include "md_parameter_layout.h"
 #include "morphdrone/layout.hpp"
 #include "morphdrone/model.hpp"
 
@@ -16,6 +17,20 @@ TEST(Generated, KnotLayoutMatchesGeneratedFunctions) {
     EXPECT_EQ(knot.sparsity_in(1).nnz(), pv.size()) << "joints per wing " << n;
     EXPECT_EQ(knot.sparsity_out(0).nnz(), yo.size()) << "joints per wing " << n;
   }
+}
+
+TEST(Generated, ParameterLayoutMatchesGeneratedFunctions) {
+  // the generator's table of named offsets and the generated functions agree on every variant
+  namespace pl = parameter_layout;
+  EXPECT_EQ(pl::n0::size, Model::parameter_count(0));
+  EXPECT_EQ(pl::n1::size, Model::parameter_count(1));
+  EXPECT_EQ(pl::n2::size, Model::parameter_count(2));
+  EXPECT_EQ(pl::n3::size, Model::parameter_count(3));
+  EXPECT_EQ(pl::fw::size, Model::parameter_count(ModelKind::fixed_wing));
+  // the last block of each variant ends the vector
+  EXPECT_EQ(pl::n3::collision_points.offset + pl::n3::collision_points.size, pl::n3::size);
+  EXPECT_EQ(pl::fw::collision_points.offset + pl::fw::collision_points.size, pl::fw::size);
+  EXPECT_EQ(pl::environment::wind.size, 3);
 }
 
 TEST(Generated, UnknownVariantIsAnError) {

@@ -9,6 +9,7 @@
 #include <vector>
 #include <string>
 
+#include "md_parameter_layout.h"
 #include "morphdrone/model.hpp"
 #include "morphdrone/model_file.hpp"
 #include "morphdrone/problem.hpp"
@@ -42,6 +43,36 @@ Scenario two_segment_mission() {
   sphere.radius = 1.0;
   sc.obstacles = {sphere};
   return sc;
+}
+
+TEST(Transcription, TheScenarioOwnsTheEnvironment) {
+  // the scenario's environment replaces the model's at the named offsets, in every variant
+  namespace env = parameter_layout::environment;
+  Scenario sc = two_segment_mission();
+  sc.environment.gravity = 9.7;
+  sc.environment.wind = Eigen::Vector3d(0.5, -0.25, 0.125);
+  sc.environment.air_density = 1.1;
+  sc.environment.air_viscosity = 1.7e-5;
+  Limits fw = one_joint_limits();
+  for (Eigen::VectorXd* v : {&fw.joint_position_lower, &fw.joint_position_upper,
+                             &fw.joint_velocity, &fw.joint_acceleration, &fw.joint_torque,
+                             &fw.joint_torque_rate})
+    *v = Eigen::VectorXd::Constant(3, (*v)[0]);
+  const Model models[] = {Model(1, Eigen::VectorXd::Zero(Model::parameter_count(1))),
+                          Model::fixed_wing(Eigen::VectorXd::Zero(
+                              Model::parameter_count(ModelKind::fixed_wing)))};
+  for (const Model& model : models) {
+    const Limits& lim = model.kind == ModelKind::fixed_wing ? fw : one_joint_limits();
+    Transcription t(model, sc, lim, SolveOptions{});
+    const Eigen::VectorXd& p = t.model().parameters;
+    EXPECT_EQ(p[env::gravity.offset], 9.7);
+    EXPECT_EQ(p.segment<3>(env::wind.offset), sc.environment.wind);
+    EXPECT_EQ(p[env::air_density.offset], 1.1);
+    EXPECT_EQ(p[env::air_viscosity.offset], 1.7e-5);
+    // nothing else of the model changes (the environment leads the vector)
+    const int end = env::air_viscosity.offset + env::air_viscosity.size;
+    EXPECT_TRUE(p.tail(p.size() - end).isZero());
+  }
 }
 
 TEST(Transcription, DescribesEveryConstraintRow) {
