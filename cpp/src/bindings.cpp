@@ -149,6 +149,7 @@ PYBIND11_MODULE(_core, m) {
   MD_FIELD(diagnosis);
   MD_FIELD(iterations);
   MD_FIELD(attempts);
+  MD_FIELD(attempt);
   MD_FIELD(solve_time);
   MD_FIELD(function_time);
   MD_FIELD(linear_solver_time);

@@ -205,7 +205,8 @@ _ARRAYS = (
     "constraint_multipliers", "bound_multipliers_lower", "bound_multipliers_upper",
 )  # fmt: skip
 _SCALARS = (
-    "success", "status", "status_text", "iterations", "attempts", "solve_time", "function_time",
+    "success", "status", "status_text", "iterations", "attempts", "attempt", "solve_time",
+    "function_time",
     "linear_solver_time", "factorizations", "objective",
     "mission_time", "energy", "propeller_energy", "max_violation",
 )  # fmt: skip
@@ -222,7 +223,9 @@ class Trajectory:
     status: int
     status_text: str
     iterations: int
-    attempts: int
+    attempts: int  # Ipopt runs: 1, or 2 with SolveOptions.retry after a failure
+    # which attempt (1-based) this is: the best, feasibility first, then the objective (0: none ran)
+    attempt: int
     solve_time: float
     function_time: float
     linear_solver_time: float  # in our LDL^T (0 with Ipopt's own linear solvers)
@@ -311,7 +314,9 @@ class Trajectory:
             kw = {n: f[n] for n in _ARRAYS}
             for n in _SCALARS:
                 # older trajectory files lack the linear solver's figures
-                kw[n] = f[n].item() if n in f else _SCALAR_DEFAULTS[n]
+                kw[n] = f[n].item() if n in f else _SCALAR_DEFAULTS.get(n)
+            if "attempt" not in f:  # older files: the last attempt was returned
+                kw["attempt"] = kw["attempts"]
             meta = json.loads(str(f["meta"]))
             diagnosis = str(f["diagnosis"]) if "diagnosis" in f else ""  # older files: none
         return cls(**kw, meta=meta, diagnosis=diagnosis)

@@ -213,6 +213,49 @@ def test_solver_failure_is_a_result_not_a_crash():
     assert tr.position.shape == (3, 21)
 
 
+def test_cpu_limit_status_and_its_name_agree():
+    design = load_example(DESIGN)
+    tr = solve(design, straight(), SolveOptions(max_cpu_time=1e-3, retry=False))
+    assert not tr.success
+    assert (tr.status, tr.status_text) == (-4, "Maximum_CpuTime_Exceeded")  # Ipopt's code, name
+    assert (tr.attempts, tr.attempt) == (1, 1)
+
+
+def test_the_retry_returns_the_better_attempt_and_says_which():
+    design = load_example(DESIGN)
+    short = {"max_iterations": 2}
+    first = solve(design, straight(), SolveOptions(**short, retry=False))
+    best = solve(design, straight(), SolveOptions(**short, retry=True))
+    assert not first.success and not best.success and best.attempts == 2
+    assert best.attempt in (1, 2)
+    # the first attempt is what retry=False returns: the retry can only lower the violation
+    assert best.max_violation <= first.max_violation
+    if best.attempt == 1:
+        np.testing.assert_array_equal(best.variables, first.variables)
+    assert best.iterations == 4  # both attempts count
+
+
+def test_limits_out_of_order_or_not_positive_are_refused_by_name():
+    from morphdrone import _core
+    from morphdrone.model import Model
+    from morphdrone.solver import limits_of
+
+    design = load_example(DESIGN)
+    model = Model(design)
+    sc = core_scenario(straight())
+    for field, value, message in [
+        ("joint_position_lower", np.array([0.6, 0.6]), r"joint_position_lower\[0\] = 0.6: must be"),
+        ("joint_torque", np.array([0.0, 1.0]), r"limits.joint_torque\[0\] = 0: must be > 0"),
+        ("thrust_rate", -1.0, r"limits.thrust_rate = -1: must be a finite number > 0"),
+        ("speed", 0.0, r"limits.speed = 0"),
+        ("time_step_max", 1e-4, r"time_step_min = 0.001: must be below time_step_max"),
+    ]:
+        lim = limits_of(model.description, SolveOptions())
+        setattr(lim, field, value)
+        with pytest.raises(ValueError, match=message):
+            _core.validate(model.core, sc, lim)
+
+
 def test_restoration_limit_ends_an_impossible_mission_early():
     design = load_example(DESIGN)
     # 200 m in 20 knots of at most 0.1 s at most 25 m/s: out of reach, Ipopt restores in vain
@@ -257,12 +300,15 @@ def test_initial_path_goes_over_a_sphere_on_the_straight_line():
     distance = np.linalg.norm(tr.position - np.array([[20.0], [0], [0]]), axis=0)
     assert distance.min() > 3.0, distance.min()
     # over it (a winged drone climbs by pitching; going round needs a bank in and out), and in
-    # the retry under it
+    # the retry under it; the better of the two attempts is returned
     k = int(np.argmin(np.abs(tr.position[0] - 20.0)))
     assert tr.position[2, k] > 3.0 and abs(tr.position[1, k]) < 0.5, tr.position[:, k]
     retried = solve(design, sc, SolveOptions(max_iterations=1, retry=True))
-    assert retried.attempts == 2
-    assert retried.position[2, k] < -3.0 and abs(retried.position[1, k]) < 0.5
+    assert retried.attempts == 2 and retried.max_violation <= tr.max_violation
+    if retried.attempt == 2:
+        assert retried.position[2, k] < -3.0 and abs(retried.position[1, k]) < 0.5
+    else:
+        np.testing.assert_array_equal(retried.position, tr.position)
 
 
 def test_published_opt1_flies_the_slalom_around_its_obstacles(reference_dir):

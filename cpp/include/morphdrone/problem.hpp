@@ -126,11 +126,18 @@ struct SolveOptions {
 // Every state and control per knot (columns are knots 0..N).
 struct Trajectory {
   bool success = false;
-  int status = 0;  // Ipopt's ApplicationReturnStatus
+  // Ipopt's ApplicationReturnStatus of the returned attempt, and its name, which agree (for
+  // example -4 and "Maximum_CpuTime_Exceeded" whenever the CPU limit stopped it); two texts
+  // are ours: "Initial_State_Infeasible" (status 2, no attempt ran) and "Restoration_Stalled
+  // (...)" (status 5, SolveOptions::max_restoration_iterations)
+  int status = 0;
   std::string status_text;
   std::string diagnosis;  // why a failed solve probably failed, when the solver can tell
-  int iterations = 0;
-  int attempts = 0;
+  int iterations = 0;  // over all attempts
+  int attempts = 0;    // Ipopt runs: 1, or 2 with SolveOptions::retry after a failure
+  // which attempt (1-based) the result is: the best one, feasibility first (a success, else the
+  // lowest constraint violation), then the objective; 0 when no attempt ran
+  int attempt = 0;
   double solve_time = 0.0;     // wall time [s], all attempts
   double function_time = 0.0;  // of which in function evaluations and their assembly [s]
   // of which in our LDL^T: analysis, factorisations and solves [s] (0 with Ipopt's own solvers)

@@ -62,7 +62,11 @@ void fill_result(Transcription& t, const Model& model, const Scenario& sc,
     if (nj) r.joint_energy += r.power.col(k).tail(nj) * r.time_steps[k];
   }
   r.energy = r.propeller_energy + r.joint_energy.sum();
-  // largest violation of constraints and bounds
+  r.max_violation = max_violation(t, x);
+}
+
+double max_violation(Transcription& t, const std::vector<double>& x) {
+  t.invalidate();  // the cache may hold another point Ipopt tried last
   std::vector<double> g(t.n_constraints());
   t.constraints(x.data(), g.data());
   double viol = 0.0;
@@ -70,7 +74,7 @@ void fill_result(Transcription& t, const Model& model, const Scenario& sc,
     viol = std::max({viol, t.g_lower()[i] - g[i], g[i] - t.g_upper()[i]});
   for (int i = 0; i < t.n_variables(); ++i)
     viol = std::max({viol, t.x_lower()[i] - x[i], x[i] - t.x_upper()[i]});
-  r.max_violation = viol;
+  return viol;
 }
 
 // The largest constraint violations at x, for diagnosis (print_level >= 5).
@@ -95,6 +99,14 @@ void report_violations(Transcription& t, const std::vector<double>& x, const cha
   }
   std::fprintf(stderr, "%s: %d obstacle constraints violated\n", label, obstacles);
   t.invalidate();
+}
+
+bool better(const Attempt& a, const Attempt& b, double tolerance) {
+  if (a.x.empty() || b.x.empty()) return !a.x.empty();
+  if (a.success != b.success) return a.success;
+  const bool feasible = a.violation <= tolerance && b.violation <= tolerance;
+  if (!a.success && !feasible) return a.violation < b.violation;
+  return a.objective < b.objective;
 }
 
 // Ipopt's name of a status.

@@ -19,6 +19,74 @@ void check_finite(const Eigen::MatrixXd& v, const std::string& field) {
   if (!v.allFinite()) throw std::invalid_argument(field_error(field, "has NaN or infinite values"));
 }
 
+std::string number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", v);
+  return text;
+}
+
+[[noreturn]] void limits_error(const std::string& field, const std::string& what) {
+  throw std::invalid_argument("limits." + field + " " + what);
+}
+
+// Every entry finite and > 0 (a magnitude limit), or a pair of bounds with lower < upper.
+void validate_limits(const Limits& l, int nj) {
+  auto sized = [&](const Eigen::VectorXd& v, const char* name) {
+    if (v.size() != nj)
+      limits_error(name, "must have " + std::to_string(nj) + " entries (one per joint), got " +
+                             std::to_string(v.size()));
+    for (int j = 0; j < nj; ++j)
+      if (!std::isfinite(v[j]))
+        limits_error(std::string(name) + "[" + std::to_string(j) + "]",
+                     "= " + number(v[j]) + ": must be finite");
+  };
+  auto positive = [&](const Eigen::VectorXd& v, const char* name) {
+    sized(v, name);
+    for (int j = 0; j < nj; ++j)
+      if (!(v[j] > 0))
+        limits_error(std::string(name) + "[" + std::to_string(j) + "]",
+                     "= " + number(v[j]) + ": must be > 0 (a magnitude: the bound is +-value)");
+  };
+  sized(l.joint_position_lower, "joint_position_lower");
+  sized(l.joint_position_upper, "joint_position_upper");
+  for (int j = 0; j < nj; ++j)
+    if (!(l.joint_position_lower[j] < l.joint_position_upper[j]))
+      limits_error("joint_position_lower[" + std::to_string(j) + "]",
+                   "= " + number(l.joint_position_lower[j]) +
+                       ": must be below joint_position_upper[" + std::to_string(j) + "] = " +
+                       number(l.joint_position_upper[j]));
+  positive(l.joint_velocity, "joint_velocity");
+  positive(l.joint_acceleration, "joint_acceleration");
+  positive(l.joint_torque, "joint_torque");
+  positive(l.joint_torque_rate, "joint_torque_rate");
+  auto scalar = [&](double v, const char* name, const char* unit) {
+    if (!(std::isfinite(v) && v > 0))
+      limits_error(name, "= " + number(v) + ": must be a finite number > 0 [" + unit + "]");
+  };
+  scalar(l.thrust, "thrust", "N");
+  scalar(l.thrust_rate, "thrust_rate", "N/s");
+  scalar(l.speed, "speed", "m/s");
+  scalar(l.angular_rate, "angular_rate", "rad/s");
+  scalar(l.angular_acceleration, "angular_acceleration", "rad/s^2");
+  scalar(l.time_step_min, "time_step_min", "s");
+  scalar(l.time_step_max, "time_step_max", "s");
+  if (!(l.time_step_min < l.time_step_max))
+    limits_error("time_step_min", "= " + number(l.time_step_min) +
+                                      ": must be below time_step_max = " + number(l.time_step_max));
+  static const char* bodies[] = {"fuselage", "right wing", "left wing"};
+  for (const auto& [m, name] : {std::pair{&l.alpha, "alpha"}, {&l.beta, "beta"}})
+    for (int b = 0; b < 3; ++b) {
+      const double lo = (*m)(b, 0), hi = (*m)(b, 1);
+      const std::string f = std::string(name) + "(" + std::to_string(b) + ", 0)";
+      if (!std::isfinite(lo) || !std::isfinite(hi))
+        limits_error(f, "(" + std::string(bodies[b]) + "): the bounds must be finite");
+      if (!(lo < hi))
+        limits_error(f, "= " + number(lo) + " (" + bodies[b] + "'s lower bound [rad]): must be "
+                        "below its upper bound " + std::string(name) + "(" + std::to_string(b) +
+                        ", 1) = " + number(hi));
+    }
+}
+
 }  // namespace
 
 namespace detail {
@@ -134,14 +202,18 @@ void validate(const Model& model, const Scenario& sc, const Limits& limits) {
           f + ".knot", "must increase strictly within 1.." + std::to_string(sc.knots) + ", got " +
                            std::to_string(c.knot)));
     last = c.knot;
-    for (const auto* t : {&c.position, &c.velocity, &c.orientation, &c.angular_velocity})
+    for (const auto& [t, name] : {std::pair{&c.position, "position"}, {&c.velocity, "velocity"},
+                                  {&c.orientation, "orientation"},
+                                  {&c.angular_velocity, "angular_velocity"}})
       if (*t) {
-        check_finite((*t)->value, f);
-        check_finite((*t)->tolerance, f);
+        const std::string q = f + "." + name;
+        check_finite((*t)->value, q + ".value");
+        check_finite((*t)->tolerance, q + ".tolerance");
         if ((*t)->hard && ((*t)->tolerance.array() < 0).any())
-          throw std::invalid_argument(field_error(f, "tolerances must be >= 0"));
-        if (!(*t)->hard && !((*t)->weight > 0) )
-          throw std::invalid_argument(field_error(f, "a soft target needs a weight > 0"));
+          throw std::invalid_argument(field_error(q + ".tolerance", "tolerances must be >= 0"));
+        if (!(*t)->hard && !(std::isfinite((*t)->weight) && (*t)->weight > 0))
+          throw std::invalid_argument(
+              field_error(q + ".weight", "a soft target needs a finite weight > 0"));
       }
   }
   if (last != sc.knots)
@@ -182,22 +254,17 @@ void validate(const Model& model, const Scenario& sc, const Limits& limits) {
     if (inside)
       throw std::invalid_argument(field_error(f, "contains the initial position"));
   }
-  auto check_vec = [&](const Eigen::VectorXd& v, const char* name) {
-    if (v.size() != nj)
-      throw std::invalid_argument(std::string("limits.") + name + " must have " +
-                                  std::to_string(nj) + " entries");
-    check_finite(v, std::string("limits.") + name);
-  };
-  check_vec(limits.joint_position_lower, "joint_position_lower");
-  check_vec(limits.joint_position_upper, "joint_position_upper");
-  check_vec(limits.joint_velocity, "joint_velocity");
-  check_vec(limits.joint_acceleration, "joint_acceleration");
-  check_vec(limits.joint_torque, "joint_torque");
-  check_vec(limits.joint_torque_rate, "joint_torque_rate");
-  if (!(limits.thrust > 0) || !(limits.thrust_rate > 0))
-    throw std::invalid_argument("limits.thrust and limits.thrust_rate must be > 0");
-  if (!(limits.time_step_min > 0) || !(limits.time_step_max > limits.time_step_min))
-    throw std::invalid_argument("limits: need 0 < time_step_min < time_step_max");
+  validate_limits(limits, nj);
+  // a start outside the joints' range would be fixed outside its own bounds
+  for (int j = 0; j < sc.initial.joint_positions.size(); ++j) {
+    const double s0 = sc.initial.joint_positions[j];
+    if (!(s0 >= limits.joint_position_lower[j] && s0 <= limits.joint_position_upper[j]))
+      throw std::invalid_argument(field_error(
+          "initial.joint_positions[" + std::to_string(j) + "]",
+          number(s0) + " is outside the joint's limits [" +
+              number(limits.joint_position_lower[j]) + ", " +
+              number(limits.joint_position_upper[j]) + "]"));
+  }
 }
 
 std::string initial_state_infeasibility(const Model& model, const Scenario& scenario,
