@@ -112,6 +112,7 @@ if(MORPHDRONE_BUILD_PYTHON)
   find_package(pybind11 CONFIG REQUIRED)
   pybind11_add_module(_core cpp/src/bindings.cpp)
   target_link_libraries(_core PRIVATE morphdrone_core)
+  target_include_directories(_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)  # generated.hpp
   # what `morphdrone doctor` reports: _core.build_info()
   if(MORPHDRONE_ARCH_FLAGS)
     set(MORPHDRONE_BUILD_NATIVE_01 1)

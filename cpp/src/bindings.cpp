@@ -5,7 +5,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "morphdrone/generated.hpp"
+#include "generated.hpp"
 #include "morphdrone_build_info.hpp"  // written by CMake from cmake/build_info.hpp.in
 #include "morphdrone/model.hpp"
 #include "morphdrone/problem.hpp"

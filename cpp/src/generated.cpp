@@ -1,5 +1,5 @@
 // Table of the generated functions; the C files come from morphdrone.model.generate.
-#include "morphdrone/generated.hpp"
+#include "generated.hpp"
 
 #include <stdexcept>
 #include <string>

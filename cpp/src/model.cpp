@@ -1,5 +1,7 @@
 #include "morphdrone/model.hpp"
 
+#include "generated.hpp"
+
 #include <stdexcept>
 #include <string>
 
@@ -41,15 +43,28 @@ const VariantFunctions& variant_functions(const Model& model) {
                                              : variant_functions(model.joints_per_wing);
 }
 
-Data::Data(const Model& m)
-    : rnea(*variant_functions(m).rnea),
-      mass_matrix(*variant_functions(m).mass_matrix),
-      bias(*variant_functions(m).bias),
-      kinematics(*variant_functions(m).kinematics),
-      frame_jacobians(*variant_functions(m).frame_jacobians),
-      aero(*variant_functions(m).aero),
-      propulsion(*variant_functions(m).propulsion),
-      power(*variant_functions(m).power) {}
+struct Data::Impl {
+  explicit Impl(const VariantFunctions& v)
+      : rnea(*v.rnea),
+        mass_matrix(*v.mass_matrix),
+        bias(*v.bias),
+        kinematics(*v.kinematics),
+        frame_jacobians(*v.frame_jacobians),
+        aero(*v.aero),
+        propulsion(*v.propulsion),
+        power(*v.power) {}
+  Evaluator rnea, mass_matrix, bias, kinematics, frame_jacobians, aero, propulsion, power;
+};
+
+Data::Data(const Model& m) : impl_(std::make_unique<Impl>(variant_functions(m))) {}
+Data::~Data() = default;
+Data::Data(const Data& other) : impl_(std::make_unique<Impl>(*other.impl_)) {}
+Data& Data::operator=(const Data& other) {
+  if (this != &other) impl_ = std::make_unique<Impl>(*other.impl_);
+  return *this;
+}
+Data::Data(Data&&) noexcept = default;
+Data& Data::operator=(Data&&) noexcept = default;
 
 Eigen::VectorXd rnea(const Model& model, Data& data, const Eigen::VectorXd& qpos,
                      const Eigen::VectorXd& qvel, const Eigen::VectorXd& qacc) {
@@ -57,15 +72,15 @@ Eigen::VectorXd rnea(const Model& model, Data& data, const Eigen::VectorXd& qpos
   check_size(qvel, model.nv(), "qvel");
   check_size(qacc, model.nv(), "qacc");
   Eigen::VectorXd tau(model.nv());
-  data.rnea({qpos.data(), qvel.data(), qacc.data(), model.parameters.data()}, {tau.data()});
+  data.impl().rnea({qpos.data(), qvel.data(), qacc.data(), model.parameters.data()}, {tau.data()});
   return tau;
 }
 
 Eigen::MatrixXd mass_matrix(const Model& model, Data& data, const Eigen::VectorXd& qpos) {
   check_size(qpos, model.nq(), "qpos");
-  const Sparsity& sp = data.mass_matrix.sparsity_out(0);
+  const Sparsity& sp = data.impl().mass_matrix.sparsity_out(0);
   std::vector<double> nz(sp.nnz());
-  data.mass_matrix({qpos.data(), model.parameters.data()}, {nz.data()});
+  data.impl().mass_matrix({qpos.data(), model.parameters.data()}, {nz.data()});
   Eigen::MatrixXd M = Eigen::MatrixXd::Zero(sp.rows, sp.cols);
   for (int c = 0; c < sp.cols; ++c)
     for (int k = sp.colind[c]; k < sp.colind[c + 1]; ++k) M(sp.row[k], c) = nz[k];
@@ -77,7 +92,7 @@ Eigen::VectorXd bias(const Model& model, Data& data, const Eigen::VectorXd& qpos
   check_size(qpos, model.nq(), "qpos");
   check_size(qvel, model.nv(), "qvel");
   Eigen::VectorXd h(model.nv());
-  data.bias({qpos.data(), qvel.data(), model.parameters.data()}, {h.data()});
+  data.impl().bias({qpos.data(), qvel.data(), model.parameters.data()}, {h.data()});
   return h;
 }
 
@@ -86,7 +101,7 @@ Kinematics kinematics(const Model& model, Data& data, const Eigen::VectorXd& qpo
   Eigen::Matrix<double, 3, 4> pos;
   Eigen::Matrix<double, 9, 4> rot;
   Kinematics k;
-  data.kinematics({qpos.data(), model.parameters.data()},
+  data.impl().kinematics({qpos.data(), model.parameters.data()},
                   {pos.data(), rot.data(), k.collision_points.data()});
   for (int i = 0; i < 4; ++i) {
     k.frame_positions[i] = pos.col(i);
@@ -97,10 +112,10 @@ Kinematics kinematics(const Model& model, Data& data, const Eigen::VectorXd& qpo
 
 Eigen::MatrixXd frame_jacobians(const Model& model, Data& data, const Eigen::VectorXd& qpos) {
   check_size(qpos, model.nq(), "qpos");
-  const Sparsity& sp = data.frame_jacobians.sparsity_out(0);
+  const Sparsity& sp = data.impl().frame_jacobians.sparsity_out(0);
   std::vector<double> nz(sp.nnz());
   Eigen::VectorXd qvel = Eigen::VectorXd::Zero(model.nv());  // unused: J depends on qpos only
-  data.frame_jacobians({qpos.data(), qvel.data(), model.parameters.data()}, {nz.data()});
+  data.impl().frame_jacobians({qpos.data(), qvel.data(), model.parameters.data()}, {nz.data()});
   Eigen::MatrixXd J = Eigen::MatrixXd::Zero(sp.rows, sp.cols);
   for (int c = 0; c < sp.cols; ++c)
     for (int k = sp.colind[c]; k < sp.colind[c + 1]; ++k) J(sp.row[k], c) = nz[k];
@@ -113,14 +128,14 @@ AeroState aero(const Model& model, Data& data, const Eigen::VectorXd& qpos,
   check_size(qvel, model.nv(), "qvel");
   AeroState a;
   a.generalized_force.resize(model.nv());
-  data.aero({qpos.data(), qvel.data(), model.parameters.data()},
+  data.impl().aero({qpos.data(), qvel.data(), model.parameters.data()},
             {a.generalized_force.data(), a.angles.data()});
   return a;
 }
 
-Eigen::Matrix<double, 6, 1> propulsion_wrench(const Model& model, Data& data, double thrust) {
-  Eigen::Matrix<double, 6, 1> w;
-  data.propulsion({&thrust, model.parameters.data()}, {w.data()});
+Vector6 propulsion_wrench(const Model& model, Data& data, double thrust) {
+  Vector6 w;
+  data.impl().propulsion({&thrust, model.parameters.data()}, {w.data()});
   return w;
 }
 
@@ -129,7 +144,7 @@ Eigen::VectorXd power(const Model& model, Data& data, const Eigen::VectorXd& qve
   check_size(qvel, model.nv(), "qvel");
   check_size(tau, model.n_joints(), "tau");
   Eigen::VectorXd p(1 + model.n_joints());
-  data.power({qvel.data(), tau.data(), &thrust, model.parameters.data()}, {p.data()});
+  data.impl().power({qvel.data(), tau.data(), &thrust, model.parameters.data()}, {p.data()});
   return p;
 }
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "morphdrone/generated.hpp"
-#include "morphdrone/layout.hpp"
+#include "generated.hpp"
+#include "layout.hpp"
 #include "morphdrone/problem.hpp"
 
 namespace morphdrone {

@@ -1,6 +1,8 @@
 find_package(GTest REQUIRED)
 add_executable(morphdrone_tests test_generated.cpp test_problem.cpp test_fixed_wing.cpp
   test_solver.cpp)
+# the core's private headers (transcription, generated functions, layout, solver/)
+target_include_directories(morphdrone_tests PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 if(MORPHDRONE_IPOPT_PLUGIN_INCLUDE_DIRS)
   target_sources(morphdrone_tests PRIVATE test_ldl_solver.cpp test_supernodal_ldl.cpp)
   set_source_files_properties(test_supernodal_ldl.cpp PROPERTIES INCLUDE_DIRECTORIES

@@ -6,7 +6,8 @@
 #include <fstream>
 #include <string>
 
-#include "morphdrone/layout.hpp"
+#include "generated.hpp"
+#include "layout.hpp"
 #include "morphdrone/model.hpp"
 #include "morphdrone/model_file.hpp"
 

@@ -1,7 +1,8 @@
 #include <gtest/gtest.h>
 
 #include "md_parameter_layout.h"
-#include "morphdrone/layout.hpp"
+#include "generated.hpp"
+#include "layout.hpp"
 #include "morphdrone/model.hpp"
 
 using namespace morphdrone;

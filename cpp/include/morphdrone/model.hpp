@@ -8,14 +8,19 @@
 #include <array>
 #include <memory>
 
-#include "morphdrone/generated.hpp"
-
 namespace morphdrone {
 
 // Which generated variant a model uses: a morphing drone (joints_per_wing 0..3 per wing) or the
 // fixed wing (one airframe with aileron, elevator and rudder joints, in that order).
 enum class ModelKind { morphing, fixed_wing };
 constexpr int kFixedWingJoints = 3;
+
+// Fixed-size members of the public structs are unaligned (Eigen::DontAlign): their layout, and so
+// the ABI, is then the same whatever instruction set (-march) the core and its users compile with.
+using Vector4 = Eigen::Matrix<double, 4, 1, Eigen::DontAlign>;
+using Vector6 = Eigen::Matrix<double, 6, 1, Eigen::DontAlign>;
+template <int Rows, int Cols>
+using Matrix = Eigen::Matrix<double, Rows, Cols, Eigen::DontAlign>;
 
 struct Model {
   int joints_per_wing = 0;  // morphing only; 0 for the fixed wing
@@ -39,13 +44,22 @@ struct Model {
   static int parameter_count(ModelKind kind, int joints_per_wing = 0);
 };
 
-// The generated functions of a model's variant.
-const VariantFunctions& variant_functions(const Model& model);
-
+// Work buffers of the model's algorithms, one per thread. What they hold (evaluators of the
+// generated functions) is private to the core.
 class Data {
  public:
   explicit Data(const Model& model);
-  Evaluator rnea, mass_matrix, bias, kinematics, frame_jacobians, aero, propulsion, power;
+  ~Data();
+  Data(const Data& other);
+  Data& operator=(const Data& other);
+  Data(Data&&) noexcept;
+  Data& operator=(Data&&) noexcept;
+
+  struct Impl;
+  Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
 };
 
 struct Kinematics {
@@ -54,12 +68,12 @@ struct Kinematics {
   std::array<Eigen::Vector3d, 4> frame_positions;
   std::array<Eigen::Matrix3d, 4> frame_rotations;
   // World positions of the collision points: nose, tail, right tip LE/TE, left tip LE/TE.
-  Eigen::Matrix<double, 3, 6> collision_points;
+  Matrix<3, 6> collision_points;
 };
 
 struct AeroState {
   Eigen::VectorXd generalized_force;   // sum_i J_i^T w_i, size nv
-  Eigen::Matrix<double, 2, 3> angles;  // (alpha, beta) [rad] of fuselage, right, left wing
+  Matrix<2, 3> angles;  // (alpha, beta) [rad] of fuselage, right, left wing
 };
 
 Eigen::VectorXd rnea(const Model& model, Data& data, const Eigen::VectorXd& qpos,
@@ -74,7 +88,7 @@ Eigen::MatrixXd frame_jacobians(const Model& model, Data& data, const Eigen::Vec
 AeroState aero(const Model& model, Data& data, const Eigen::VectorXd& qpos,
                const Eigen::VectorXd& qvel);
 // Propeller wrench on the base (force, moment about the base origin) in base coordinates.
-Eigen::Matrix<double, 6, 1> propulsion_wrench(const Model& model, Data& data, double thrust);
+Vector6 propulsion_wrench(const Model& model, Data& data, double thrust);
 // Electrical power [W]: propeller, then each joint's servomotor.
 Eigen::VectorXd power(const Model& model, Data& data, const Eigen::VectorXd& qvel,
                       const Eigen::VectorXd& tau, double thrust);

@@ -39,7 +39,7 @@ struct Obstacle {
 
 struct InitialState {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
-  Eigen::Vector4d quaternion = Eigen::Vector4d(1, 0, 0, 0);  // w x y z, base to world
+  Vector4 quaternion = Vector4(1, 0, 0, 0);                    // w x y z, base to world
   Eigen::Vector3d velocity = Eigen::Vector3d(10, 0, 0);      // world
   Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();  // world
   Eigen::VectorXd joint_positions;                             // empty means zero
@@ -67,8 +67,8 @@ struct Limits {
   Eigen::VectorXd joint_velocity, joint_acceleration;          // |s_dot|, |s_ddot|
   Eigen::VectorXd joint_torque, joint_torque_rate;             // |tau|, |tau_dot|
   double thrust = 0.0, thrust_rate = 0.0;                      // 0 <= u <= thrust, |u_dot|
-  Eigen::Matrix<double, 3, 2> alpha = Eigen::Matrix<double, 3, 2>::Zero();  // [rad] per body
-  Eigen::Matrix<double, 3, 2> beta = Eigen::Matrix<double, 3, 2>::Zero();
+  Matrix<3, 2> alpha = Matrix<3, 2>::Zero();  // [rad] per body: lower, upper
+  Matrix<3, 2> beta = Matrix<3, 2>::Zero();
   double speed = 25.0, angular_rate = 1.0, angular_acceleration = 10.0;
   double time_step_min = 1e-3, time_step_max = 0.1;
 };

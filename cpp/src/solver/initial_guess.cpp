@@ -323,7 +323,8 @@ std::vector<double> initial_guess(Transcription& t, const Model& model, const Sc
       v = (curve[k] - curve[k - 1]) / dt_of(k);
       p += dt_of(k) * v;
     }
-    quats[k] = k == 0 ? sc.initial.quaternion : quat_from_rpy(rpy[k][0], rpy[k][1], rpy[k][2]);
+    quats[k] = k == 0 ? Eigen::Vector4d(sc.initial.quaternion)
+                      : quat_from_rpy(rpy[k][0], rpy[k][1], rpy[k][2]);
     if (k > 0 && quats[k].dot(quats[k - 1]) < 0) quats[k] = -quats[k];
     for (int i = 0; i < 3; ++i) {
       xk[xv.p() + i] = k == 0 ? sc.initial.position[i] : p[i];

@@ -207,8 +207,12 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("model", type=Path, help="model YAML")
     p.add_argument("--data", type=Path, default=None,
                    help="database CSV to overlay (default: none)")  # fmt: skip
-    p.add_argument("--reynolds", type=float, default=None,
-                   help="Reynolds number of the surfaces (default: the model's reference)")
+    p.add_argument(
+        "--reynolds",
+        type=float,
+        default=None,
+        help="Reynolds number of the surfaces (default: the model's reference)",
+    )
     p.add_argument("-o", "--output", type=Path, required=True, help="figure (PNG)")
     p.set_defaults(func=_plot)
 

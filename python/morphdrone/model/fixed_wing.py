@@ -18,8 +18,8 @@ collision points, so:
 Joint order: aileron, elevator, rudder. The aileron joint drives both ailerons (mechanically
 linked, opposite deflections): its link carries the hinge inertia of both.
 
-`FixedWingModel` exposes the interface of `SymbolicModel`, so `knot.knot_function` and
-`functions.model_functions` build its functions unchanged.
+`FixedWingModel` is a `symbolic.TreeModel` as the morphing `SymbolicModel` is, so
+`knot.knot_function` and `functions.model_functions` build its functions unchanged.
 """
 
 from __future__ import annotations
@@ -54,7 +54,7 @@ from .parameters import (
     put_environment,
     put_joint,
 )
-from .symbolic import Link, SymbolicModel, _inertia, _rotation
+from .symbolic import Link, TreeModel, _inertia, _rotation
 
 SX = ca.SX
 CONTROL_JOINTS = ("aileron", "elevator", "rudder")
@@ -169,10 +169,11 @@ def pack_fixed_wing(desc: FixedWingDescription, environment: Environment | None 
     return values
 
 
-class FixedWingModel(SymbolicModel):
-    """The fixed-wing expressions over symbolic parameters, with SymbolicModel's interface."""
+class FixedWingModel(TreeModel):
+    """The fixed-wing expressions over symbolic parameters: its own tree, friction, power and
+    airframe coefficients on the algorithms every variant shares."""
 
-    def __init__(self) -> None:  # noqa: D107 (SymbolicModel's set-up does not apply)
+    def __init__(self) -> None:
         self.key = "fw"  # names the generated functions (model/variants.py)
         self.nj = N_CONTROL_JOINTS
         self.layout = FixedWingLayout()
@@ -204,7 +205,7 @@ class FixedWingModel(SymbolicModel):
         ]
 
     def aero_relative_velocities(self, R_links, v_links, w_links):
-        """As SymbolicModel's, and keeps the airframe's angular velocity in its FRD frame for
+        """As TreeModel's, and keeps the airframe's angular velocity in its FRD frame for
         the rate terms of `aero_coefficients` (the knot and the model functions both compute the
         air velocities from the link velocities before the coefficients)."""
         Ra, _ = self.aero_frame(0)
@@ -240,6 +241,3 @@ class FixedWingModel(SymbolicModel):
             w[1] * chord * half_over_speed, w[2] * span * half_over_speed,
         )  # fmt: skip
         return ca.vertcat(*[clean[r] + ctrl[r] + rate[r] for r in range(6)])
-
-    def aero_basis_weighted(self, b, va, weights):  # pragma: no cover - not used by this variant
-        raise NotImplementedError("the fixed-wing variant does not lift its coefficients")

@@ -9,17 +9,17 @@ from __future__ import annotations
 
 import casadi as ca
 
-from .symbolic import SymbolicModel, quat_to_rotation
+from .symbolic import TreeModel, quat_to_rotation
 
 SX = ca.SX
 
 
-def _base_state(model: SymbolicModel, qpos, qvel):
+def _base_state(model: TreeModel, qpos, qvel):
     R = quat_to_rotation(qpos[3:7])
     return R, qpos[0:3], qpos[7:], qvel[0:3], qvel[3:6], qvel[6:]
 
 
-def model_functions(model: SymbolicModel) -> list[ca.Function]:
+def model_functions(model: TreeModel) -> list[ca.Function]:
     nj = model.nj
     nq, nv = 7 + nj, 6 + nj
     qpos, qvel, qacc = SX.sym("qpos", nq), SX.sym("qvel", nv), SX.sym("qacc", nv)

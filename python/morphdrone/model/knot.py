@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import casadi as ca
 
-from .symbolic import SymbolicModel, quat_exp, quat_multiply, quat_to_rotation
+from .symbolic import TreeModel, quat_exp, quat_multiply, quat_to_rotation
 
 SX = ca.SX
 
@@ -61,7 +61,7 @@ def split(vector, sizes):
     return out
 
 
-def knot_function(model: SymbolicModel) -> ca.Function:
+def knot_function(model: TreeModel) -> ca.Function:
     nj = model.nj
     nx = sum(n for _, n in knot_variable_sizes(nj))
     nxp = sum(n for _, n in previous_variable_sizes(nj))
@@ -139,7 +139,7 @@ def knot_function(model: SymbolicModel) -> ca.Function:
     )
 
 
-def knot_derivatives(model: SymbolicModel) -> tuple[ca.Function, ca.Function, ca.Function]:
+def knot_derivatives(model: TreeModel) -> tuple[ca.Function, ca.Function, ca.Function]:
     """The knot function, its Jacobian wrt z = [x, x_prev, dt] (sparse), and the lower triangle of
     the Hessian of lambda . y wrt z.
 

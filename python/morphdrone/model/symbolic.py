@@ -14,6 +14,8 @@ Conventions (see description.py for frames):
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import casadi as ca
@@ -88,43 +90,19 @@ class Link:
     joint_index: int | None
 
 
-class SymbolicModel:
-    """The expressions of one model variant (joints per wing 0..3) over symbolic parameters."""
+class TreeModel(ABC):
+    """The algorithms every variant shares, over its tree of links and its aerodynamic bodies:
+    kinematics, velocities, the Newton-Euler pass, the aerodynamic and propeller wrenches, power
+    and frames. A variant (SymbolicModel, fixed_wing.FixedWingModel) sets up its links and
+    parameters and supplies what differs: `friction`, `joint_power` and `aero_coefficients`."""
 
-    def __init__(self, joints_per_wing: int):
-        self.n = joints_per_wing
-        self.key = f"n{joints_per_wing}"  # names the generated functions (model/variants.py)
-        self.nj = 2 * joints_per_wing
-        self.layout = ParameterLayout(joints_per_wing)
-        self.params = SX.sym("params", self.layout.size)
-        P = lambda name: self.layout.get(self.params, name)  # noqa: E731
-        self.P = P
-        self.links: list[Link] = [
-            Link("base", -1, SX.eye(3), SX.zeros(3), None, _inertia(P("base.inertia")), None)
-        ]
-        # last link of each wing: where its aerodynamic frame and collision points live
-        self.wing_tip_link = {}
-        j = 0
-        for side in ("right", "left"):
-            parent = 0
-            for k in range(self.n):
-                pre = f"{side}.joint{k}"
-                self.links.append(
-                    Link(
-                        f"{side}_link{k}",
-                        parent,
-                        _rotation(P(pre + ".rotation")),
-                        P(pre + ".translation"),
-                        P(pre + ".axis"),
-                        _inertia(P(pre + ".inertia")),
-                        j,
-                    )
-                )
-                parent = len(self.links) - 1
-                j += 1
-            self.wing_tip_link[side] = parent
-        self.aero_links = [0, self.wing_tip_link["right"], self.wing_tip_link["left"]]
-        self.collision_links = [0, self.wing_tip_link["right"], self.wing_tip_link["left"]]
+    key: str  # the registry key that names the generated functions (model/variants.py)
+    nj: int  # joints
+    params: SX  # the symbolic parameter vector of the variant's layout
+    P: Callable[[str], SX]  # a named block of params
+    links: list[Link]
+    aero_links: list[int]  # link of each aerodynamic body
+    collision_links: list[int]  # link of each pair of collision points
 
     # ------------------------------------------------------------------ kinematics
     def forward_kinematics(self, R_base, p_base, s):
@@ -192,14 +170,6 @@ class SymbolicModel:
             else ca.vertcat(forces[0], moments[0])
         )
 
-    def friction(self, s_dot):
-        return ca.vertcat(
-            *[self.P(f"{side}.joint{k}.friction") * s_dot[j] for j, (side, k) in self._joints()]
-        )
-
-    def _joints(self):
-        return enumerate([(side, k) for side in ("right", "left") for k in range(self.n)])
-
     # ------------------------------------------------------------------ aerodynamics
     def aero_frame(self, b):
         pre = f"aero{b}"
@@ -231,49 +201,6 @@ class SymbolicModel:
         speed2 = vxz2 + v * v
         vxz, speed = ca.sqrt(vxz2), ca.sqrt(speed2)
         return u / vxz, w / vxz, vxz / speed, v / speed, speed2
-
-    def aero_basis_weighted(self, b, va, weights):
-        """sum_t weights_t phi_t(alpha, beta, Re) for body b: the Lagrangian term of the lifted
-        coefficient constraints, whose Hessian is far cheaper than that of the six rows."""
-        cos_a, sin_a, cos_b, sin_b, speed2 = self._flow_angles(va)
-        reynolds = self.P("air_density") * ca.sqrt(speed2) * self.P(f"aero{b}.chord")
-        reynolds = reynolds / self.P("air_viscosity")
-        re_term = (reynolds - basis.REYNOLDS_OFFSET) ** basis.REYNOLDS_EXPONENT
-        return basis.evaluate([weights], cos_a, sin_a, cos_b, sin_b, re_term)[0]
-
-    def aero_coefficient_matrix(self, b):
-        return ca.reshape(self.P(f"aero{b}.coefficients"), basis.N_BASIS, 6).T
-
-    def aero_coefficients(self, b, va, s=None, w=None):
-        """(C_D, C_L, C_Y, C_l, C_m, C_n) of body b at relative air velocity va (FRD) and body
-        rates w (its angular velocity in its FRD aero frame; by default the one of the last
-        `aero_relative_velocities`): the basis part plus the rate terms of
-        `morphdrone.aero.rate_basis` in p b/2V, q c/2V, r b/2V. The joint positions s are an input
-        for variants whose coefficients depend on them (control surfaces); the morphing variants'
-        bodies do not use them."""
-        if w is None:
-            rates = getattr(self, "_aero_body_rates", None)
-            if rates is None:
-                raise ValueError(f"body {b}'s coefficients need its body rates: call "
-                                 "aero_relative_velocities first or pass w")  # fmt: skip
-            w = rates[b]
-        cos_a, sin_a, cos_b, sin_b, speed2 = self._flow_angles(va)
-        speed = ca.sqrt(speed2)
-        pre = f"aero{b}"
-        reynolds = self.P("air_density") * speed * self.P(pre + ".chord")
-        reynolds = reynolds / self.P("air_viscosity")
-        re_term = (reynolds - basis.REYNOLDS_OFFSET) ** basis.REYNOLDS_EXPONENT
-        A = self.aero_coefficient_matrix(b)
-        rows = [A[r, :] for r in range(6)]
-        clean = basis.evaluate(rows, cos_a, sin_a, cos_b, sin_b, re_term)
-        E = ca.reshape(self.P(pre + ".rate_coefficients"), rate_basis.N_RATE, 6).T
-        half_over_speed = 0.5 / speed
-        span, chord = self.P(pre + ".span"), self.P(pre + ".chord")
-        rate = rate_basis.evaluate(
-            [E[r, :] for r in range(6)], sin_a, w[0] * span * half_over_speed,
-            w[1] * chord * half_over_speed, w[2] * span * half_over_speed,
-        )  # fmt: skip
-        return ca.vertcat(*[clean[r] + rate[r] for r in range(6)])
 
     def aero_angles(self, va):
         """(alpha, beta) in radians: alpha = atan2(w, u), beta = asin(v / |V|)."""
@@ -331,16 +258,6 @@ class SymbolicModel:
         c = self.P("propeller.power")
         return self.smooth_positive(c[0] + c[1] * thrust + c[2] * thrust * thrust)
 
-    def joint_power(self, s_dot, tau):
-        """Electrical power of each servomotor: mechanical tau * s_dot plus copper loss, no
-        regeneration. tau is the motor torque, which also overcomes the joint friction."""
-        return [
-            self.smooth_positive(
-                tau[j] * s_dot[j] + self.P(f"{side}.joint{k}.copper_loss") * tau[j] * tau[j]
-            )
-            for j, (side, k) in self._joints()
-        ]
-
     def collision_points(self, Rs, ps):
         pts = ca.reshape(self.P("collision_points"), 3, -1)
         out = []
@@ -358,6 +275,112 @@ class SymbolicModel:
         Rp = _rotation(self.P("propeller.rotation"))
         out.append((Rs[0] @ Rp, ps[0] + Rs[0] @ self.P("propeller.translation")))
         return out
+
+    # ------------------------------------------------------------------ a variant's own
+    @abstractmethod
+    def friction(self, s_dot):
+        """Viscous friction torque of each joint."""
+
+    @abstractmethod
+    def joint_power(self, s_dot, tau):
+        """Electrical power of each servomotor."""
+
+    @abstractmethod
+    def aero_coefficients(self, b, va, s=None, w=None):
+        """(C_D, C_L, C_Y, C_l, C_m, C_n) of aerodynamic body b."""
+
+
+class SymbolicModel(TreeModel):
+    """The morphing drone's expressions (joints per wing 0..3) over symbolic parameters."""
+
+    """The expressions of one model variant (joints per wing 0..3) over symbolic parameters."""
+
+    def __init__(self, joints_per_wing: int):
+        self.n = joints_per_wing
+        self.key = f"n{joints_per_wing}"  # names the generated functions (model/variants.py)
+        self.nj = 2 * joints_per_wing
+        self.layout = ParameterLayout(joints_per_wing)
+        self.params = SX.sym("params", self.layout.size)
+        P = lambda name: self.layout.get(self.params, name)  # noqa: E731
+        self.P = P
+        self.links: list[Link] = [
+            Link("base", -1, SX.eye(3), SX.zeros(3), None, _inertia(P("base.inertia")), None)
+        ]
+        # last link of each wing: where its aerodynamic frame and collision points live
+        self.wing_tip_link = {}
+        j = 0
+        for side in ("right", "left"):
+            parent = 0
+            for k in range(self.n):
+                pre = f"{side}.joint{k}"
+                self.links.append(
+                    Link(
+                        f"{side}_link{k}",
+                        parent,
+                        _rotation(P(pre + ".rotation")),
+                        P(pre + ".translation"),
+                        P(pre + ".axis"),
+                        _inertia(P(pre + ".inertia")),
+                        j,
+                    )
+                )
+                parent = len(self.links) - 1
+                j += 1
+            self.wing_tip_link[side] = parent
+        self.aero_links = [0, self.wing_tip_link["right"], self.wing_tip_link["left"]]
+        self.collision_links = [0, self.wing_tip_link["right"], self.wing_tip_link["left"]]
+
+    def friction(self, s_dot):
+        return ca.vertcat(
+            *[self.P(f"{side}.joint{k}.friction") * s_dot[j] for j, (side, k) in self._joints()]
+        )
+
+    def _joints(self):
+        return enumerate([(side, k) for side in ("right", "left") for k in range(self.n)])
+
+    def aero_coefficient_matrix(self, b):
+        return ca.reshape(self.P(f"aero{b}.coefficients"), basis.N_BASIS, 6).T
+
+    def aero_coefficients(self, b, va, s=None, w=None):
+        """(C_D, C_L, C_Y, C_l, C_m, C_n) of body b at relative air velocity va (FRD) and body
+        rates w (its angular velocity in its FRD aero frame; by default the one of the last
+        `aero_relative_velocities`): the basis part plus the rate terms of
+        `morphdrone.aero.rate_basis` in p b/2V, q c/2V, r b/2V. The joint positions s are an input
+        for variants whose coefficients depend on them (control surfaces); the morphing variants'
+        bodies do not use them."""
+        if w is None:
+            rates = getattr(self, "_aero_body_rates", None)
+            if rates is None:
+                raise ValueError(f"body {b}'s coefficients need its body rates: call "
+                                 "aero_relative_velocities first or pass w")  # fmt: skip
+            w = rates[b]
+        cos_a, sin_a, cos_b, sin_b, speed2 = self._flow_angles(va)
+        speed = ca.sqrt(speed2)
+        pre = f"aero{b}"
+        reynolds = self.P("air_density") * speed * self.P(pre + ".chord")
+        reynolds = reynolds / self.P("air_viscosity")
+        re_term = (reynolds - basis.REYNOLDS_OFFSET) ** basis.REYNOLDS_EXPONENT
+        A = self.aero_coefficient_matrix(b)
+        rows = [A[r, :] for r in range(6)]
+        clean = basis.evaluate(rows, cos_a, sin_a, cos_b, sin_b, re_term)
+        E = ca.reshape(self.P(pre + ".rate_coefficients"), rate_basis.N_RATE, 6).T
+        half_over_speed = 0.5 / speed
+        span, chord = self.P(pre + ".span"), self.P(pre + ".chord")
+        rate = rate_basis.evaluate(
+            [E[r, :] for r in range(6)], sin_a, w[0] * span * half_over_speed,
+            w[1] * chord * half_over_speed, w[2] * span * half_over_speed,
+        )  # fmt: skip
+        return ca.vertcat(*[clean[r] + rate[r] for r in range(6)])
+
+    def joint_power(self, s_dot, tau):
+        """Electrical power of each servomotor: mechanical tau * s_dot plus copper loss, no
+        regeneration. tau is the motor torque, which also overcomes the joint friction."""
+        return [
+            self.smooth_positive(
+                tau[j] * s_dot[j] + self.P(f"{side}.joint{k}.copper_loss") * tau[j] * tau[j]
+            )
+            for j, (side, k) in self._joints()
+        ]
 
 
 assert N_AERO_BODIES == 3

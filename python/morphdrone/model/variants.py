@@ -32,7 +32,7 @@ from .fixed_wing import (
 from .parameters import Environment, ParameterLayout, pack_morphing
 
 if TYPE_CHECKING:
-    from .symbolic import SymbolicModel
+    from .symbolic import TreeModel
 
 Description = ModelDescription | FixedWingDescription
 DESCRIPTION_TYPES = (ModelDescription, FixedWingDescription)
@@ -62,7 +62,7 @@ class ModelVariant(ABC):
         """Offsets of the named blocks of the parameter vector."""
 
     @abstractmethod
-    def symbolic(self) -> SymbolicModel:
+    def symbolic(self) -> TreeModel:
         """The CasADi expressions of the model over symbolic parameters (the build step)."""
 
     @abstractmethod
@@ -123,7 +123,7 @@ class MorphingVariant(ModelVariant):
     def layout(self) -> ParameterLayout:
         return ParameterLayout(self.joints_per_wing)
 
-    def symbolic(self) -> SymbolicModel:
+    def symbolic(self) -> TreeModel:
         from .symbolic import SymbolicModel
 
         return SymbolicModel(self.joints_per_wing)
@@ -156,7 +156,7 @@ class FixedWingVariant(ModelVariant):
     def layout(self) -> ParameterLayout:
         return FixedWingLayout()
 
-    def symbolic(self) -> SymbolicModel:
+    def symbolic(self) -> TreeModel:
         from .fixed_wing import FixedWingModel
 
         return FixedWingModel()

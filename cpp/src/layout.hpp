@@ -1,4 +1,4 @@
-// Layout of one knot of the trajectory optimisation, mirrored from python/morphdrone/model/knot.py
+// Private to the core (not installed). Layout of one knot of the trajectory optimisation, mirrored from python/morphdrone/model/knot.py
 // (a test checks the sizes against the generated functions).
 #pragma once
 

@@ -1,4 +1,4 @@
-// The CasADi-generated model functions behind one small C++ interface (acados style): a table of
+// Private to the core (not installed): the CasADi-generated model functions behind one small C++ interface (acados style): a table of
 // function pointers per variant, and an evaluator that owns its work buffers. Generated code keeps
 // no state, so evaluators on different threads never share anything.
 #pragma once
@@ -47,6 +47,9 @@ struct VariantFunctions {
 const VariantFunctions& variant_functions(int joints_per_wing);
 // The fixed-wing variant: one airframe with aileron, elevator and rudder joints.
 const VariantFunctions& fixed_wing_functions();
+struct Model;
+// The generated functions of a model's variant (model.cpp).
+const VariantFunctions& variant_functions(const Model& model);
 
 // Evaluates one generated function with its own buffers; outputs are dense-or-sparse nonzeros as
 // CasADi lays them out (column-major nonzeros).
