@@ -11,8 +11,8 @@ difference:
 * ``published aero`` (and with the published thrust line): the same drone with the published
   aerodynamic table instead of ours (read from ../shared/reference/aero/fixed_wing_bix3.csv at
   run time, converted to our convention, identified by our fit, with its reference area
-  0.276 m^2, chord 0.185 m and its reference point; no rate damping, as published); skipped
-  when that file is absent.
+  0.276 m^2, chord 0.185 m and its reference point; no rate damping, as published) and the
+  published model's centre of mass; skipped when that file is absent.
 
 Prints one table row per case, the wall time the median of --repeats solves [1], then our energy
 over the published table's with the same thrust line; --reference DIR says where the published
@@ -43,6 +43,9 @@ PUBLISHED = "7.05 s, 308.2 J"
 # bix3.urdf at (-0.32, 0, -0.02) in its FRD fuselage frame = (-0.32, 0, 0.02) in our FLU base).
 PUBLISHED_AREA, PUBLISHED_CHORD = 0.276, 0.185
 PUBLISHED_POINT = (-0.32, 0.0, 0.02)
+# The published model's centre of mass (the sum over its links in bix3.urdf, FLU): the published
+# table's pitching moment is about PUBLISHED_POINT, so its trim needs this CG, not ours.
+PUBLISHED_CG = [-0.354, 0.0, 0.022]
 # The published propeller frame (rpy (pi, -2.007, 0) in the FRD fuselage frame, thrust along its
 # +z) puts the thrust line 2.007 - pi/2 rad = 25.0 deg below the body x axis.
 PUBLISHED_THRUST_PITCH_DEG = 25.0
@@ -64,7 +67,9 @@ def published_description(design: FixedWingDesign, reference_dir: Path):
     for k in COEFFICIENTS:
         ours[k] = SIGN[k] * df[k]
     model = fit(ours, name="published bix3")
-    desc = design.to_description()  # the published model has no rate terms: zeros below
+    d = design.to_dict()
+    d["mass"]["cg"] = PUBLISHED_CG  # the battery balances it; our model's reference is unused
+    desc = FixedWingDesign.from_dict(d).to_description(aero="zeros")  # no rate terms, as published
     body = copy.deepcopy(desc.aero_bodies[0])
     body.model = ControlAeroModelCoefficients(model.clean.coefficient_matrix(), "published",
                                               model.control_matrix(), None)  # fmt: skip
