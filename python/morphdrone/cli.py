@@ -344,6 +344,18 @@ def add_sweep_flags(parser: argparse.ArgumentParser, *, out: str, out_help: str)
     parser.add_argument("--no-trajectories", action="store_true",
                         help="store figures only, no trajectory files")  # fmt: skip
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--diagnose", action="store_true",
+                        help="after the sweep, fly each failed solve again with one setting "
+                             "relaxed at a time (time-step bound x1.5, MUMPS, 4x iterations) "
+                             "and write the cause of each failure to failures.csv")  # fmt: skip
+
+
+def print_diagnoses(found: list) -> None:
+    """The causes table of `--diagnose` on stdout, the file's path after it."""
+    from .diagnose import format_causes
+
+    print("failures by cause:")
+    print(format_causes(found))
 
 
 def check_sweep_flags(args: argparse.Namespace) -> None:
@@ -566,6 +578,14 @@ def _validate(args) -> int:
     print(v.format_table(rows))
     print(f"box plots: {boxes}")
     print(f"store: {out / v.STORE_NAME}")
+    if args.diagnose:
+        from .diagnose import FAILURES_CSV, diagnose_failures
+
+        found = diagnose_failures(store, designs, {s.scenario_id(): s for s in scenarios},
+                                  options, out, workers=args.workers, scheduler=args.scheduler,
+                                  progress=not args.no_progress)  # fmt: skip
+        print_diagnoses(found)
+        print(f"failures: {out / FAILURES_CSV}")
     for d in designs.values():
         warn_aero_off(d)
     tasks = sum(r.tasks for r in rows)
@@ -810,14 +830,17 @@ def _compare(args: Any) -> int:
                           paper_aero=args.paper_aero, workers=args.workers,
                           scheduler=args.scheduler, trajectories=not args.no_trajectories,
                           progress=not args.no_progress, task_timeout=timeout,
-                          paper_sweep=paper_sweep)  # fmt: skip
+                          paper_sweep=paper_sweep, diagnose=args.diagnose)  # fmt: skip
     except KeyboardInterrupt:
         v.log(f"interrupted: results so far are in {out / v.STORE_NAME}; rerun to resume")
         return 130
     shown = res.published and any(r.published_energy_change is not None for r in res.rows)
     print(format_table(res.rows, shown, res.coverage))
-    for key in ("csv", "json", "figure", "store"):
-        print(f"{key}: {res.paths[key]}")
+    if res.diagnoses is not None:
+        print_diagnoses(res.diagnoses)
+    for key in ("csv", "json", "figure", "store", "failures"):
+        if key in res.paths:
+            print(f"{key}: {res.paths[key]}")
     n_failed = sum(res.failed.values())
     if n_failed:
         per = ", ".join(f"{k} {n}" for k, n in res.failed.items())

@@ -95,6 +95,7 @@ class CompareResult:
     published: bool  # the paper's figures apply (bix3 baseline, missions of the paper's sweep)
     coverage: int  # how many of the paper's 972 missions the comparison covers
     tasks: int = 0  # design x scenario tasks of the comparison
+    diagnoses: list[Any] | None = None  # with diagnose=True: morphdrone.diagnose's verdicts
 
 
 # -- settings -----------------------------------------------------------------------------------
@@ -280,11 +281,14 @@ def run_compare(
     progress: bool = True,
     task_timeout: float | None = None,
     paper_sweep: bool = False,
+    diagnose: bool = False,
 ) -> CompareResult:
     """Run (or resume) the sweep of `designs` and `baseline` over `scenarios` into run_dir, then
     pair each design with the baseline. paper_aero: a folder of the paper's tables that every
     drone flies with. paper_sweep: the scenarios are (a part of) the paper's validation sweep, so
-    the paper's figures are shown beside ours. Bad input raises ValueError before any solve."""
+    the paper's figures are shown beside ours. diagnose: fly each failed solve again with one
+    setting relaxed at a time (morphdrone.diagnose) and write failures.csv. Bad input raises
+    ValueError before any solve."""
     from . import validate as v
     from .paper_aero import CACHE_DIR, PaperTables, aero_record, with_paper_aero
 
@@ -346,5 +350,13 @@ def run_compare(
         ):
             name = drones[r["design_id"]].name
             failed[name] = failed.get(name, 0) + 1
+    diagnoses = None
+    if diagnose:
+        from .diagnose import FAILURES_CSV, diagnose_failures
+
+        diagnoses = diagnose_failures(store, drones, {s.scenario_id(): s for s in scenarios},
+                                      options, run, workers=workers, scheduler=scheduler,
+                                      progress=progress)  # fmt: skip
+        paths["failures"] = run / FAILURES_CSV
     return CompareResult(rows, failed, summary.errors, paths, settings, published,
-                         len(scenarios) if paper_sweep else 0, len(keys))  # fmt: skip
+                         len(scenarios) if paper_sweep else 0, len(keys), diagnoses)  # fmt: skip
