@@ -2,16 +2,56 @@
 #include <pybind11/eigen.h>
 #include <algorithm>
 #include <chrono>
+#include <stdexcept>
+#include <string>
+#include <vector>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include "generated.hpp"
+#include "solver/initial_guess.hpp"
+#include "transcription.hpp"
 #include "morphdrone_build_info.hpp"  // written by CMake from cmake/build_info.hpp.in
 #include "morphdrone/model.hpp"
 #include "morphdrone/problem.hpp"
 
 namespace py = pybind11;
 using namespace morphdrone;
+
+namespace {
+
+// The assembled NLP of one solve (cpp/src/transcription.hpp) with the scenario and limits its
+// initial guess needs. Every evaluation starts afresh at the x it is given (the transcription
+// caches the knot outputs of the last x).
+struct NlpEvaluation {
+  NlpEvaluation(const Model& m, const Scenario& s, const Limits& l, const SolveOptions& o)
+      : model(checked(m, s, l)), scenario(s), limits(l), t(m, s, l, o) {}
+  static const Model& checked(const Model& m, const Scenario& s, const Limits& l) {
+    validate(m, s, l);
+    return m;
+  }
+  const double* point(const Eigen::VectorXd& x) {
+    if (x.size() != t.n_variables())
+      throw std::invalid_argument("x must have n_variables = " +
+                                  std::to_string(t.n_variables()) + " entries, got " +
+                                  std::to_string(x.size()));
+    t.invalidate();
+    return x.data();
+  }
+  Model model;
+  Scenario scenario;
+  Limits limits;
+  Transcription t;
+};
+
+Eigen::VectorXd to_vector(const std::vector<double>& v) {
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+Eigen::VectorXi to_vector(const std::vector<int>& v) {
+  return Eigen::Map<const Eigen::VectorXi>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+}  // namespace
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "morphdrone C++ core: generated multibody model and trajectory optimiser";
@@ -259,6 +299,88 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("joints_per_wing"), py::arg("x"), py::arg("x_prev"), py::arg("dt"), py::arg("params"),
       py::arg("lam"), py::arg("repeats") = 21);
+
+
+  // The NLP that solve() hands to Ipopt, evaluated at any point: for the tests of its derivatives
+  // (tests/python/test_nlp_derivatives.py) and for tools that inspect a mission's problem.
+  py::class_<NlpEvaluation>(m, "Transcription",
+                            "The assembled NLP of a solve: variables are the knot variables of "
+                            "knots 0..N, then one time step per knot 1..N. Sparse matrices are "
+                            "(rows, cols) structures with values in the same order; duplicates "
+                            "add up; the Hessian is the lower triangle (row >= col).")
+      .def(py::init<const Model&, const Scenario&, const Limits&, const SolveOptions&>(),
+           py::arg("model"), py::arg("scenario"), py::arg("limits"),
+           py::arg("options") = SolveOptions(),
+           "Raises ValueError for a scenario or limits that validate() refuses. The options' "
+           "controller_weight and joint_acceleration_weight enter the cost.")
+      .def_property_readonly("n_variables", [](NlpEvaluation& e) { return e.t.n_variables(); })
+      .def_property_readonly("n_constraints",
+                             [](NlpEvaluation& e) { return e.t.n_constraints(); })
+      .def_property_readonly("knots", [](NlpEvaluation& e) { return e.t.knots(); })
+      .def_property_readonly("nx", [](NlpEvaluation& e) { return e.t.nx(); },
+                             "Knot variables per knot.")
+      .def("variable", [](NlpEvaluation& e, int knot, int local) { return e.t.variable(knot, local); },
+           py::arg("knot"), py::arg("local"), "Index of knot variable `local` of `knot`.")
+      .def("time_step_variable",
+           [](NlpEvaluation& e, int knot) { return e.t.time_step_variable(knot); }, py::arg("knot"),
+           "Index of the time step dt_knot (knots 1..N).")
+      .def_property_readonly("x_lower", [](NlpEvaluation& e) { return to_vector(e.t.x_lower()); })
+      .def_property_readonly("x_upper", [](NlpEvaluation& e) { return to_vector(e.t.x_upper()); })
+      .def_property_readonly("g_lower", [](NlpEvaluation& e) { return to_vector(e.t.g_lower()); })
+      .def_property_readonly("g_upper", [](NlpEvaluation& e) { return to_vector(e.t.g_upper()); })
+      .def("initial_guess",
+           [](NlpEvaluation& e) {
+             e.t.invalidate();
+             return to_vector(detail::initial_guess(e.t, e.model, e.scenario, e.limits));
+           },
+           "The start point of solve()'s first attempt.")
+      .def("objective", [](NlpEvaluation& e, const Eigen::VectorXd& x) {
+             return e.t.objective(e.point(x));
+           }, py::arg("x"))
+      .def("objective_gradient",
+           [](NlpEvaluation& e, const Eigen::VectorXd& x) {
+             Eigen::VectorXd g(e.t.n_variables());
+             e.t.objective_gradient(e.point(x), g.data());
+             return g;
+           },
+           py::arg("x"))
+      .def("constraints",
+           [](NlpEvaluation& e, const Eigen::VectorXd& x) {
+             Eigen::VectorXd g(e.t.n_constraints());
+             e.t.constraints(e.point(x), g.data());
+             return g;
+           },
+           py::arg("x"))
+      .def("jacobian_structure",
+           [](NlpEvaluation& e) {
+             return py::make_tuple(to_vector(e.t.jacobian_rows()), to_vector(e.t.jacobian_cols()));
+           })
+      .def("jacobian",
+           [](NlpEvaluation& e, const Eigen::VectorXd& x) {
+             Eigen::VectorXd v(e.t.jacobian_nnz());
+             e.t.jacobian(e.point(x), v.data());
+             return v;
+           },
+           py::arg("x"), "Values of the constraint Jacobian, in jacobian_structure()'s order.")
+      .def("hessian_structure",
+           [](NlpEvaluation& e) {
+             return py::make_tuple(to_vector(e.t.hessian_rows()), to_vector(e.t.hessian_cols()));
+           })
+      .def("hessian",
+           [](NlpEvaluation& e, const Eigen::VectorXd& x, double obj_factor,
+              const Eigen::VectorXd& lambda) {
+             if (lambda.size() != e.t.n_constraints())
+               throw std::invalid_argument("lambda must have n_constraints = " +
+                                           std::to_string(e.t.n_constraints()) + " entries, got " +
+                                           std::to_string(lambda.size()));
+             Eigen::VectorXd v(e.t.hessian_nnz());
+             e.t.hessian(e.point(x), obj_factor, lambda.data(), v.data());
+             return v;
+           },
+           py::arg("x"), py::arg("obj_factor"), py::arg("lambda"),
+           "Values of the Hessian of obj_factor * f + lambda . g, in hessian_structure()'s order.")
+      .def("describe_constraint", [](NlpEvaluation& e, int i) { return e.t.describe_constraint(i); },
+           py::arg("row"));
 
   m.def("check_ipopt_options", &check_ipopt_options, py::arg("options"),
         "Raises ValueError for an Ipopt option Ipopt does not know or a value it refuses.");
