@@ -203,3 +203,102 @@ def test_knot_derivatives_match_finite_differences(n):
         e[i] = h
         H_fd[:, i] = (jac_of(z + e).T @ lam - jac_of(z - e).T @ lam) / (2 * h)
     assert np.max(np.abs(H - H_fd)) <= 1e-5 * max(1.0, np.max(np.abs(H)))
+
+
+# ---- the aerodynamic wrenches mapped into the dynamics -----------------------------------------
+
+AERO_FRAMES = ("aero_frame_fuselage", "aero_frame_right_wing", "aero_frame_left_wing")
+
+
+def aero_body_wrenches(model: Model):
+    """CasADi function (qpos, qvel, params) -> 6 x 3: per aerodynamic body (fuselage, right wing,
+    left wing), the force and the moment about its aerodynamic frame's origin, in that frame's
+    coordinates, from the same symbolic model the generated code is built from."""
+    import casadi as ca
+    from morphdrone.model.symbolic import quat_to_rotation
+
+    sym = model.variant.symbolic()
+    qpos, qvel = ca.SX.sym("qpos", model.nq), ca.SX.sym("qvel", model.nv)
+    s, s_dot = qpos[7:], qvel[6:]
+    Rs, ps = sym.forward_kinematics(quat_to_rotation(qpos[3:7]), qpos[:3], s)
+    vs, ws, _ = sym.link_velocities(s, qvel[:3], qvel[3:6], s_dot)
+    columns = []
+    for b, va in enumerate(sym.aero_relative_velocities(Rs, vs, ws)):
+        f_link, m_link = sym.aero_wrench(b, va, sym.aero_coefficients(b, va, s))
+        Ra, pa = sym.aero_frame(b)  # the body's frame in its link: back from the link origin
+        columns.append(ca.vertcat(Ra.T @ f_link, Ra.T @ (m_link - ca.cross(pa, f_link))))
+    return ca.Function("aero_body_wrenches", [qpos, qvel, sym.params], [ca.horzcat(*columns)])
+
+
+def flight_state(rng, nj: int):
+    """Forward flight at 8-14 m/s with attitudes, rates and joint angles well inside the ranges the
+    aerodynamic models are fitted over, so that every body has a wrench of its own."""
+    qpos = np.zeros(7 + nj)
+    qpos[:3] = rng.normal(size=3)
+    rpy = rng.uniform(-0.3, 0.3, 3)
+    cr, sr, cp, sp = np.cos(rpy[0] / 2), np.sin(rpy[0] / 2), np.cos(rpy[1] / 2), np.sin(rpy[1] / 2)
+    cy, sy = np.cos(rpy[2] / 2), np.sin(rpy[2] / 2)
+    qpos[3:7] = [cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+                 cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy]  # fmt: skip
+    qpos[7:] = rng.uniform(-0.15, 0.15, nj)
+    qvel = np.concatenate([
+        [rng.uniform(8, 14)], rng.normal(scale=0.8, size=2), rng.normal(scale=0.5, size=3),
+        rng.normal(scale=0.5, size=nj)])  # fmt: skip
+    return qpos, qvel
+
+
+def check_aero_mapping(design: Design, pmodel, seed: int, frame_rotation: np.ndarray) -> None:
+    """`frame_rotation`: Pinocchio's aerodynamic frames in ours (the same origins)."""
+    model = Model(design)  # its shipped aerodynamic models
+    pdata = pmodel.createData()
+    iq, iv = index_maps(design, pmodel)
+    perm = np.concatenate([np.arange(6), iv])
+    wrenches = aero_body_wrenches(model)
+    frames = [pmodel.getFrameId(name) for name in AERO_FRAMES]
+    to_pinocchio_frame = np.kron(np.eye(2), frame_rotation.T)  # force and moment alike
+    rng = np.random.default_rng(seed)
+    for _ in range(5):
+        qpos, qvel = flight_state(rng, model.n_joints)
+        q, _ = to_pinocchio(qpos, qvel, iq, iv, pmodel)
+        pin.computeJointJacobians(pmodel, pdata, q)
+        pin.updateFramePlacements(pmodel, pdata)
+        kin = model.kinematics(qpos)
+        for b, fid in enumerate(frames):  # the wrench's reference point and axes
+            np.testing.assert_allclose(pdata.oMf[fid].translation, kin.frame_positions[b],
+                                       atol=1e-12)  # fmt: skip
+            np.testing.assert_allclose(kin.frame_rotations[b].T @ pdata.oMf[fid].rotation,
+                                       frame_rotation, atol=1e-12)  # fmt: skip
+        W = np.array(wrenches(qpos, qvel, model.parameters))
+        # each body's wrench is its own (not a copy of another's, and not negligible)
+        assert np.all(np.linalg.norm(W[:3], axis=0) > 0.05), W
+        expected = sum(
+            pin.getFrameJacobian(pmodel, pdata, fid, pin.LOCAL)[:, perm].T
+            @ (to_pinocchio_frame @ W[:, b])
+            for b, fid in enumerate(frames)
+        )
+        ours = model.aero(qpos, qvel).generalized_force
+        np.testing.assert_allclose(ours, expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max())
+
+
+@pytest.mark.parametrize("name", ["twist", "sweep_twist", "dihedral_sweep_twist"])
+def test_aero_generalized_force_is_the_frame_jacobians_times_the_body_wrenches(name):
+    """Our aero() output (the wrenches pushed through our Newton-Euler pass) equals, on the
+    URDF we export, sum over bodies of Pinocchio's frame Jacobian (LOCAL: the frame's own axes,
+    about its origin) transposed times that body's wrench, for a shipped example with its shipped
+    aerodynamic models."""
+    from morphdrone.design import load_builtin
+
+    design = load_builtin(name)
+    check_aero_mapping(design, pinocchio_model(design)[0], seed=len(name), frame_rotation=np.eye(3))
+
+
+def test_aero_generalized_force_of_opt1_on_its_published_urdf(reference_dir):
+    """The same on the published opt1: Pinocchio reads the published URDF, not our export. Its
+    aerodynamic frames have our origins and are ours rotated by pi about y (x back, z up;
+    morphdrone.aero.conventions), so each wrench is rotated into them first."""
+    urdf = reference_dir / "designs" / "opt1.urdf"
+    if not urdf.is_file():
+        pytest.skip(f"opt1's published URDF not found at {urdf}")
+    design = Design.from_urdf(urdf, urdf.with_suffix(".toml"))
+    pmodel = pin.buildModelFromUrdf(str(urdf), pin.JointModelFreeFlyer())
+    check_aero_mapping(design, pmodel, seed=1, frame_rotation=np.diag([-1.0, 1.0, -1.0]))
