@@ -319,7 +319,8 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("knots", [](NlpEvaluation& e) { return e.t.knots(); })
       .def_property_readonly("nx", [](NlpEvaluation& e) { return e.t.nx(); },
                              "Knot variables per knot.")
-      .def("variable", [](NlpEvaluation& e, int knot, int local) { return e.t.variable(knot, local); },
+      .def("variable",
+           [](NlpEvaluation& e, int knot, int local) { return e.t.variable(knot, local); },
            py::arg("knot"), py::arg("local"), "Index of knot variable `local` of `knot`.")
       .def("time_step_variable",
            [](NlpEvaluation& e, int knot) { return e.t.time_step_variable(knot); }, py::arg("knot"),
@@ -379,8 +380,8 @@ PYBIND11_MODULE(_core, m) {
            },
            py::arg("x"), py::arg("obj_factor"), py::arg("lambda"),
            "Values of the Hessian of obj_factor * f + lambda . g, in hessian_structure()'s order.")
-      .def("describe_constraint", [](NlpEvaluation& e, int i) { return e.t.describe_constraint(i); },
-           py::arg("row"));
+      .def("describe_constraint",
+           [](NlpEvaluation& e, int i) { return e.t.describe_constraint(i); }, py::arg("row"));
 
   m.def("check_ipopt_options", &check_ipopt_options, py::arg("options"),
         "Raises ValueError for an Ipopt option Ipopt does not know or a value it refuses.");

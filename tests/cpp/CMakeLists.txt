@@ -1,6 +1,6 @@
 find_package(GTest REQUIRED)
 add_executable(morphdrone_tests test_generated.cpp test_problem.cpp test_fixed_wing.cpp
-  test_solver.cpp)
+  test_solver.cpp test_nlp_derivatives.cpp)
 # the core's private headers (transcription, generated functions, layout, solver/)
 target_include_directories(morphdrone_tests PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 if(MORPHDRONE_IPOPT_PLUGIN_INCLUDE_DIRS)
@@ -11,7 +11,8 @@ if(MORPHDRONE_IPOPT_PLUGIN_INCLUDE_DIRS)
     "${PROJECT_SOURCE_DIR}/cpp/src;${IPOPT_INCLUDE_DIRS};${MORPHDRONE_IPOPT_PLUGIN_INCLUDE_DIRS}"
     COMPILE_OPTIONS "-Wno-unused-parameter")
 endif()
-set_source_files_properties(test_problem.cpp test_solver.cpp PROPERTIES INCLUDE_DIRECTORIES
+set_source_files_properties(test_problem.cpp test_solver.cpp test_nlp_derivatives.cpp PROPERTIES
+  INCLUDE_DIRECTORIES
   "${PROJECT_SOURCE_DIR}/cpp/src")
 # tests that need a real model use the one exported for the C++ example (top-level CMakeLists)
 target_compile_definitions(morphdrone_tests PRIVATE
