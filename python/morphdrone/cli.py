@@ -346,8 +346,8 @@ def add_sweep_flags(parser: argparse.ArgumentParser, *, out: str, out_help: str)
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--diagnose", action="store_true",
                         help="after the sweep, fly each failed solve again with one setting "
-                             "relaxed at a time (time-step bound x1.5, MUMPS, 4x iterations) "
-                             "and write the cause of each failure to failures.csv")  # fmt: skip
+                             "changed at a time (MUMPS, 4x iterations, angular-rate and time-step "
+                             "bounds x1.5); each failure's cause goes to failures.csv")  # fmt: skip
 
 
 def print_diagnoses(found: list) -> None:

@@ -4,15 +4,20 @@ A failed trajectory optimisation says what stopped Ipopt (its status), not why t
 not be flown. `diagnose_failures` takes every failed solve of a run and tries the relaxations of
 `RELAXATIONS` in order, each from the run's own options, until one solves:
 
-1. the time-step bound 1.5 times larger: the knots could not span the mission at the bound;
-2. MUMPS instead of our LDL^T linear solver: a numerical failure of our factorisation;
-3. four times the iterations and CPU time: the solve was on its way and was stopped.
+1. MUMPS instead of our LDL^T linear solver: a numerical failure of our factorisation;
+2. four times the iterations and CPU time: the solve was on its way and was stopped;
+3. the angular-rate bound 1.5 times larger: the turns the mission needs are tighter than the
+   bound allows at the speeds it must fly;
+4. the time-step bound 1.5 times larger: the knots could not span the mission at the bound.
 
-The first that solves names the cause; a failure that none resolves keeps its Ipopt status. A
-start that no solver can hold (`Initial_State_Infeasible`, diagnosed by the solver itself) is not
-flown again. The relaxed solves go into their own store, `diagnosis/results.sqlite` in the run
-folder, so the run's results stay as they were and a rerun continues where it stopped; the
-verdicts go into `failures.csv`.
+The first two solve the same problem, so a success proves the mission feasible and the failure
+the solver's; the last two change the problem, so a success names the bound that made it
+infeasible (or too hard to solve) as posed. The first that solves names the cause; a failure
+that none resolves keeps its Ipopt status. A start that no solver can hold
+(`Initial_State_Infeasible`, diagnosed by the solver itself) is not flown again. The relaxed
+solves go into their own store, `diagnosis/results.sqlite` in the run folder, so the run's
+results stay as they were and a rerun continues where it stopped; the verdicts go into
+`failures.csv`.
 
     from morphdrone.diagnose import diagnose_failures, format_causes
     found = diagnose_failures(store, drones, scenarios, options, run_dir, workers=2)
@@ -50,11 +55,6 @@ def _scaled(options: dict[str, Any], key: str, factor: float, default: float) ->
 
 RELAXATIONS: tuple[Relaxation, ...] = (
     Relaxation(
-        "time_step_max x1.5",
-        lambda o: {**o, "time_step_max": _scaled(o, "time_step_max", 1.5, 0.1)},
-        "time-step bound: the knots cannot span the mission at the bound",
-    ),
-    Relaxation(
         "linear_solver mumps",
         lambda o: {**o, "linear_solver": "mumps"},
         "linear solver: solves with MUMPS",
@@ -67,6 +67,16 @@ RELAXATIONS: tuple[Relaxation, ...] = (
             "max_cpu_time": _scaled(o, "max_cpu_time", 4, 60.0),
         },
         "iteration limit: solves with four times the iterations",
+    ),
+    Relaxation(
+        "angular_rate_limit x1.5",
+        lambda o: {**o, "angular_rate_limit": _scaled(o, "angular_rate_limit", 1.5, 1.0)},
+        "angular-rate bound: the turns need more than the bound at the speeds flown",
+    ),
+    Relaxation(
+        "time_step_max x1.5",
+        lambda o: {**o, "time_step_max": _scaled(o, "time_step_max", 1.5, 0.1)},
+        "time-step bound: the knots cannot span the mission at the bound",
     ),
 )
 

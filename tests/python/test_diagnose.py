@@ -29,11 +29,13 @@ MISSION = "validation:d=30,gamma=10,r=0,v=10,pitch=0"  # solves in about 40 iter
 def test_relaxations_change_one_setting_each():
     base = {"time_step_max": 0.1, "max_iterations": 500, "max_cpu_time": 60.0}
     changed = [r.change(dict(base)) for r in RELAXATIONS]
-    assert changed[0] == {**base, "time_step_max": 0.1 * 1.5}
-    assert changed[1] == {**base, "linear_solver": "mumps"}
-    assert changed[2] == {**base, "max_iterations": 2000, "max_cpu_time": 240.0}
+    # the same problem first (a success proves it feasible), then its bounds
+    assert changed[0] == {**base, "linear_solver": "mumps"}
+    assert changed[1] == {**base, "max_iterations": 2000, "max_cpu_time": 240.0}
+    assert changed[2] == {**base, "angular_rate_limit": 1.5}
+    assert changed[3] == {**base, "time_step_max": 0.1 * 1.5}
     # unset options relax from the solver's defaults
-    assert RELAXATIONS[0].change({})["time_step_max"] == 0.1 * 1.5
+    assert RELAXATIONS[3].change({})["time_step_max"] == 0.1 * 1.5
 
 
 def test_first_relaxation_that_solves_names_the_cause(tmp_path):
