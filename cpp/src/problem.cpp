@@ -33,14 +33,7 @@ Transcription::Transcription(const Model& model, const Scenario& scenario, const
   if (f_.sparsity_in(0).nnz() != nx_ || f_.sparsity_in(1).nnz() != nxp_ ||
       f_.sparsity_out(0).nnz() != ny_)
     throw std::logic_error("generated knot function does not match layout.hpp");
-  // The scenario owns the environment: its values overwrite the model's environment block here,
-  // and every later evaluation (the result's power and angles too) reads it from model().
-  namespace env = parameter_layout::environment;
-  static_assert(env::wind.size == 3);
-  model_.parameters[env::gravity.offset] = scenario.environment.gravity;
-  model_.parameters.segment<3>(env::wind.offset) = scenario.environment.wind;
-  model_.parameters[env::air_density.offset] = scenario.environment.air_density;
-  model_.parameters[env::air_viscosity.offset] = scenario.environment.air_viscosity;
+  write_environment();
 
   // segments: one time step per stretch between consecutive checkpoints
   knot_segment_.assign(N_ + 1, 0);
@@ -63,48 +56,6 @@ Transcription::Transcription(const Model& model, const Scenario& scenario, const
     }
   }
 
-  // variable bounds
-  x_lower_.assign(n_var_, -kInf);
-  x_upper_.assign(n_var_, kInf);
-  auto bound = [&](int k, int local, double lo, double hi) {
-    x_lower_[variable(k, local)] = std::max(x_lower_[variable(k, local)], lo);
-    x_upper_[variable(k, local)] = std::min(x_upper_[variable(k, local)], hi);
-  };
-  for (int k = 0; k <= N_; ++k) {
-    for (int j = 0; j < nj_; ++j) {
-      bound(k, xv_.s() + j, limits.joint_position_lower[j], limits.joint_position_upper[j]);
-      bound(k, xv_.s_dot() + j, -limits.joint_velocity[j], limits.joint_velocity[j]);
-      bound(k, xv_.s_ddot() + j, -limits.joint_acceleration[j], limits.joint_acceleration[j]);
-      bound(k, xv_.tau() + j, -limits.joint_torque[j], limits.joint_torque[j]);
-      bound(k, xv_.tau_dot() + j, -limits.joint_torque_rate[j], limits.joint_torque_rate[j]);
-    }
-    bound(k, xv_.u(), 0.0, limits.thrust);
-    bound(k, xv_.u_dot(), -limits.thrust_rate, limits.thrust_rate);
-    for (int i = 0; i < 4; ++i) bound(k, xv_.q() + i, -1.0, 1.0);
-  }
-  // initial state
-  const InitialState& init = scenario.initial;
-  for (int j = 0; j < nj_; ++j) {
-    double s0 = init.joint_positions.size() ? init.joint_positions[j] : 0.0;
-    bound(0, xv_.s() + j, s0, s0);
-    bound(0, xv_.s_dot() + j, 0.0, 0.0);
-    bound(0, xv_.s_ddot() + j, 0.0, 0.0);
-  }
-  // rates at knot 0 enter no constraint (backward Euler uses the rates at the later knot): fix
-  // them, or the KKT matrix is singular
-  for (int j = 0; j < nj_; ++j) bound(0, xv_.tau_dot() + j, 0.0, 0.0);
-  bound(0, xv_.u_dot(), 0.0, 0.0);
-  for (int i = 0; i < 3; ++i) {
-    bound(0, xv_.p() + i, init.position[i], init.position[i]);
-    bound(0, xv_.v() + i, init.velocity[i], init.velocity[i]);
-    bound(0, xv_.omega() + i, init.angular_velocity[i], init.angular_velocity[i]);
-  }
-  for (int i = 0; i < 4; ++i) bound(0, xv_.q() + i, init.quaternion[i], init.quaternion[i]);
-  for (int k = 1; k <= N_; ++k) {
-    x_lower_[time_step_variable(k)] = limits.time_step_min;
-    x_upper_[time_step_variable(k)] = limits.time_step_max;
-  }
-
   // Jacobian of the knot function, by output row
   jac_sp_ = f_jac_.sparsity_out(0);
   hess_sp_ = f_hess_.sparsity_out(0);
@@ -113,93 +64,7 @@ Transcription::Transcription(const Model& model, const Scenario& scenario, const
     for (int p = jac_sp_.colind[c]; p < jac_sp_.colind[c + 1]; ++p)
       jac_rows_of_output_[jac_sp_.row[p]].push_back({p, c});
 
-  // constraint rows
-  auto direct = [&](int k, int output, double lo, double hi) {
-    direct_.push_back({k, output});
-    g_lower_.push_back(lo);
-    g_upper_.push_back(hi);
-  };
-  const double a2 = limits.speed * limits.speed, w2 = limits.angular_rate * limits.angular_rate,
-               dw2 = limits.angular_acceleration * limits.angular_acceleration;
-  for (int k = 0; k <= N_; ++k) {
-    for (int i = 0; i < 6 + nj_; ++i) direct(k, yo_.dynamics() + i, 0.0, 0.0);
-    for (int i = 0; i < 9; ++i) direct(k, yo_.air_velocity() + i, 0.0, 0.0);
-    if (k == 0) continue;
-    for (int i = 0; i < yo_.integration_size(); ++i) direct(k, yo_.integration() + i, 0.0, 0.0);
-    for (int b = 0; b < 3; ++b) {
-      direct(k, yo_.aero_angles() + 2 * b, limits.alpha(b, 0), limits.alpha(b, 1));
-      direct(k, yo_.aero_angles() + 2 * b + 1, limits.beta(b, 0), limits.beta(b, 1));
-    }
-    direct(k, yo_.norms() + 0, -kInf, a2);
-    direct(k, yo_.norms() + 1, -kInf, w2);
-    direct(k, yo_.norms() + 2, -kInf, dw2);
-    energy_knots_.push_back(k);
-  }
-  // checkpoints
-  const int cq = yo_.checkpoint_quantities();
-  for (const auto& c : scenario.checkpoints) {
-    auto apply = [&](const std::optional<Target>& t, int output, int local) {
-      if (!t) return;
-      if (t->hard) {
-        for (int i = 0; i < 3; ++i) {
-          double lo = t->value[i] - t->tolerance[i], hi = t->value[i] + t->tolerance[i];
-          if (local >= 0)
-            bound(c.knot, local + i, lo, hi);
-          else
-            direct(c.knot, output + i, lo, hi);
-        }
-      } else {
-        Composite s;
-        s.knot = c.knot;
-        s.outputs = {output, output + 1, output + 2};
-        s.center = t->value;
-        s.weights = Eigen::Vector3d::Constant(t->weight);
-        s.linear.setZero();
-        s.constant = 0.0;
-        add_composite(s, false, 0, 0);
-      }
-    };
-    apply(c.position, cq + 0, xv_.p());
-    if (c.velocity_in_body)
-      apply(c.velocity, cq + 6, -1);
-    else
-      apply(c.velocity, cq + 3, xv_.v());
-    apply(c.orientation, cq + 9, -1);
-    apply(c.angular_velocity, cq + 12, xv_.omega());
-  }
-  // obstacles, for every collision point at every knot after the start
-  for (int k = 1; k <= N_; ++k) {
-    for (int pt = 0; pt < 6; ++pt) {
-      const int o = yo_.collision_points() + 3 * pt;
-      for (const auto& ob : scenario.obstacles) {
-        Composite c;
-        c.knot = k;
-        c.outputs = {o, o + 1, o + 2};
-        c.linear.setZero();
-        c.center.setZero();
-        c.weights.setZero();
-        switch (ob.kind) {
-          case Obstacle::Kind::Sphere:
-            c.center = ob.center;
-            c.weights.setOnes();
-            c.constant = -ob.radius;
-            c.distance = true;
-            break;
-          case Obstacle::Kind::Cylinder:
-            c.center = ob.center;
-            c.weights = Eigen::Vector3d(1, 1, 0);
-            c.constant = -ob.radius;
-            c.distance = true;
-            break;
-          case Obstacle::Kind::HalfSpace:
-            c.linear = ob.normal;
-            c.constant = -ob.offset;
-            break;
-        }
-        add_composite(c, true, 0.0, kInf);
-      }
-    }
-  }
+  assemble(/*build=*/true);
 
   // equal time steps within a segment (rows after the composites)
   for (int k = 2; k <= N_; ++k)
@@ -280,6 +145,188 @@ Transcription::Transcription(const Model& model, const Scenario& scenario, const
   xprev_.resize(nxp_);
   lam_y_.resize(ny_);
   hess_values_.resize(hess_sp_.nnz());
+}
+
+void Transcription::write_environment() {
+  // The scenario owns the environment: its values overwrite the model's environment block here,
+  // and every later evaluation (the result's power and angles too) reads it from model().
+  namespace env = parameter_layout::environment;
+  static_assert(env::wind.size == 3);
+  model_.parameters[env::gravity.offset] = scenario_.environment.gravity;
+  model_.parameters.segment<3>(env::wind.offset) = scenario_.environment.wind;
+  model_.parameters[env::air_density.offset] = scenario_.environment.air_density;
+  model_.parameters[env::air_viscosity.offset] = scenario_.environment.air_viscosity;
+}
+
+void Transcription::update(const Model& model, const Scenario& scenario, const Limits& limits) {
+  model_.parameters = model.parameters;
+  scenario_ = scenario;
+  limits_ = limits;
+  write_environment();
+  assemble(/*build=*/false);
+  for (size_t i = 0; i < accel_weight_.size(); ++i) {  // knot-major, as built
+    const double limit = limits_.joint_acceleration[static_cast<int>(i) % nj_];
+    accel_weight_[i] = options_.joint_acceleration_weight /
+                       (limit > 0 && std::isfinite(limit) ? limit * limit : 1.0);
+  }
+  invalidate();
+}
+
+// The bounds and the constraint rows of the scenario. `build`: append the rows and composites;
+// else write the numbers of the current scenario into the ones built before, in the same order
+// (the structure is unchanged: Solver::set_scenario checks it).
+void Transcription::assemble(bool build) {
+  // variable bounds
+  x_lower_.assign(n_var_, -kInf);
+  x_upper_.assign(n_var_, kInf);
+  auto bound = [&](int k, int local, double lo, double hi) {
+    x_lower_[variable(k, local)] = std::max(x_lower_[variable(k, local)], lo);
+    x_upper_[variable(k, local)] = std::min(x_upper_[variable(k, local)], hi);
+  };
+  for (int k = 0; k <= N_; ++k) {
+    for (int j = 0; j < nj_; ++j) {
+      bound(k, xv_.s() + j, limits_.joint_position_lower[j], limits_.joint_position_upper[j]);
+      bound(k, xv_.s_dot() + j, -limits_.joint_velocity[j], limits_.joint_velocity[j]);
+      bound(k, xv_.s_ddot() + j, -limits_.joint_acceleration[j], limits_.joint_acceleration[j]);
+      bound(k, xv_.tau() + j, -limits_.joint_torque[j], limits_.joint_torque[j]);
+      bound(k, xv_.tau_dot() + j, -limits_.joint_torque_rate[j], limits_.joint_torque_rate[j]);
+    }
+    bound(k, xv_.u(), 0.0, limits_.thrust);
+    bound(k, xv_.u_dot(), -limits_.thrust_rate, limits_.thrust_rate);
+    for (int i = 0; i < 4; ++i) bound(k, xv_.q() + i, -1.0, 1.0);
+  }
+  // initial state
+  const InitialState& init = scenario_.initial;
+  for (int j = 0; j < nj_; ++j) {
+    double s0 = init.joint_positions.size() ? init.joint_positions[j] : 0.0;
+    bound(0, xv_.s() + j, s0, s0);
+    bound(0, xv_.s_dot() + j, 0.0, 0.0);
+    bound(0, xv_.s_ddot() + j, 0.0, 0.0);
+  }
+  // rates at knot 0 enter no constraint (backward Euler uses the rates at the later knot): fix
+  // them, or the KKT matrix is singular
+  for (int j = 0; j < nj_; ++j) bound(0, xv_.tau_dot() + j, 0.0, 0.0);
+  bound(0, xv_.u_dot(), 0.0, 0.0);
+  for (int i = 0; i < 3; ++i) {
+    bound(0, xv_.p() + i, init.position[i], init.position[i]);
+    bound(0, xv_.v() + i, init.velocity[i], init.velocity[i]);
+    bound(0, xv_.omega() + i, init.angular_velocity[i], init.angular_velocity[i]);
+  }
+  for (int i = 0; i < 4; ++i) bound(0, xv_.q() + i, init.quaternion[i], init.quaternion[i]);
+  for (int k = 1; k <= N_; ++k) {
+    x_lower_[time_step_variable(k)] = limits_.time_step_min;
+    x_upper_[time_step_variable(k)] = limits_.time_step_max;
+  }
+
+  // constraint rows
+  size_t n_direct = 0, n_constraint_composites = 0, n_cost_composites = 0;
+  auto direct = [&](int k, int output, double lo, double hi) {
+    if (build) {
+      direct_.push_back({k, output});
+      g_lower_.push_back(lo);
+      g_upper_.push_back(hi);
+    } else {
+      g_lower_[n_direct] = lo;
+      g_upper_[n_direct] = hi;
+    }
+    ++n_direct;
+  };
+  // a composite: added when building, else its numbers written into the one built here before
+  auto composite = [&](const Composite& c, bool is_constraint, double lower, double upper) {
+    if (build) {
+      add_composite(c, is_constraint, lower, upper);
+      return;
+    }
+    Composite& old = is_constraint ? constraint_composites_[n_constraint_composites++]
+                                   : cost_composites_[n_cost_composites++];
+    old.center = c.center;
+    old.weights = c.weights;
+    old.linear = c.linear;
+    old.constant = c.constant;
+    old.distance = c.distance;
+  };
+  const double a2 = limits_.speed * limits_.speed, w2 = limits_.angular_rate * limits_.angular_rate,
+               dw2 = limits_.angular_acceleration * limits_.angular_acceleration;
+  for (int k = 0; k <= N_; ++k) {
+    for (int i = 0; i < 6 + nj_; ++i) direct(k, yo_.dynamics() + i, 0.0, 0.0);
+    for (int i = 0; i < 9; ++i) direct(k, yo_.air_velocity() + i, 0.0, 0.0);
+    if (k == 0) continue;
+    for (int i = 0; i < yo_.integration_size(); ++i) direct(k, yo_.integration() + i, 0.0, 0.0);
+    for (int b = 0; b < 3; ++b) {
+      direct(k, yo_.aero_angles() + 2 * b, limits_.alpha(b, 0), limits_.alpha(b, 1));
+      direct(k, yo_.aero_angles() + 2 * b + 1, limits_.beta(b, 0), limits_.beta(b, 1));
+    }
+    direct(k, yo_.norms() + 0, -kInf, a2);
+    direct(k, yo_.norms() + 1, -kInf, w2);
+    direct(k, yo_.norms() + 2, -kInf, dw2);
+    if (build) energy_knots_.push_back(k);
+  }
+  // checkpoints
+  const int cq = yo_.checkpoint_quantities();
+  for (const auto& c : scenario_.checkpoints) {
+    auto apply = [&](const std::optional<Target>& t, int output, int local) {
+      if (!t) return;
+      if (t->hard) {
+        for (int i = 0; i < 3; ++i) {
+          double lo = t->value[i] - t->tolerance[i], hi = t->value[i] + t->tolerance[i];
+          if (local >= 0)
+            bound(c.knot, local + i, lo, hi);
+          else
+            direct(c.knot, output + i, lo, hi);
+        }
+      } else {
+        Composite s;
+        s.knot = c.knot;
+        s.outputs = {output, output + 1, output + 2};
+        s.center = t->value;
+        s.weights = Eigen::Vector3d::Constant(t->weight);
+        s.linear.setZero();
+        s.constant = 0.0;
+        composite(s, false, 0, 0);
+      }
+    };
+    apply(c.position, cq + 0, xv_.p());
+    if (c.velocity_in_body)
+      apply(c.velocity, cq + 6, -1);
+    else
+      apply(c.velocity, cq + 3, xv_.v());
+    apply(c.orientation, cq + 9, -1);
+    apply(c.angular_velocity, cq + 12, xv_.omega());
+  }
+  // obstacles, for every collision point at every knot after the start
+  for (int k = 1; k <= N_; ++k) {
+    for (int pt = 0; pt < 6; ++pt) {
+      const int o = yo_.collision_points() + 3 * pt;
+      for (const auto& ob : scenario_.obstacles) {
+        Composite c;
+        c.knot = k;
+        c.outputs = {o, o + 1, o + 2};
+        c.linear.setZero();
+        c.center.setZero();
+        c.weights.setZero();
+        switch (ob.kind) {
+          case Obstacle::Kind::Sphere:
+            c.center = ob.center;
+            c.weights.setOnes();
+            c.constant = -ob.radius;
+            c.distance = true;
+            break;
+          case Obstacle::Kind::Cylinder:
+            c.center = ob.center;
+            c.weights = Eigen::Vector3d(1, 1, 0);
+            c.constant = -ob.radius;
+            c.distance = true;
+            break;
+          case Obstacle::Kind::HalfSpace:
+            c.linear = ob.normal;
+            c.constant = -ob.offset;
+            break;
+        }
+        composite(c, true, 0.0, kInf);
+      }
+    }
+  }
+
 }
 
 void Transcription::scaling(std::vector<double>& x_scale, std::vector<double>& g_scale) const {

@@ -18,6 +18,14 @@ class Transcription {
   Transcription(const Model& model, const Scenario& scenario, const Limits& limits,
                 const SolveOptions& options);
 
+  // New numbers for the same structure: the model's parameters, the scenario's initial state,
+  // checkpoint targets, obstacle positions and sizes and environment, and the limits. Bounds,
+  // constraint bounds, composite numbers and scales are rewritten in place; the sparsity, the
+  // row order and the variable maps stay. The caller checks that the scenario's structure
+  // (knots, checkpoint knots and kinds, obstacle count and shapes) and the parameter count are
+  // those it was built with.
+  void update(const Model& model, const Scenario& scenario, const Limits& limits);
+
   int n_variables() const { return n_var_; }
   int n_constraints() const { return static_cast<int>(g_lower_.size()); }
   // constraints with equal bounds, which Ipopt treats as equalities
@@ -87,6 +95,8 @@ class Transcription {
     std::vector<int> hess_slot;                // lower triangle of columns x columns
   };
 
+  void write_environment();
+  void assemble(bool build);
   void gather(const double* x, int knot, double* xk, double* xprev, double* dt) const;
   void evaluate_outputs(const double* x);
   void evaluate_jacobians(const double* x);

@@ -1,14 +1,17 @@
-// The solver's checks of its input, its statuses, the choice among attempts and the precedence of
-// the Ipopt options, on the twist example's model.
+// The solver's checks of its input, its statuses, the choice among attempts, the precedence of
+// the Ipopt options and the persistent Solver, on the twist example's model.
 #include <gtest/gtest.h>
 
 #include <IpIpoptApplication.hpp>
+#include <cmath>
 #include <functional>
 #include <stdexcept>
 #include <string>
 
 #include "morphdrone/model_file.hpp"
+#include "md_parameter_layout.h"
 #include "morphdrone/problem.hpp"
+#include "morphdrone/solver.hpp"
 #include "solver/options.hpp"
 #include "solver/results.hpp"
 
@@ -202,6 +205,153 @@ TEST(IpoptOptions, TheUsersOptionsWinOverTheWarmStartTuningAndOurDefaults) {
   EXPECT_EQ(numeric(*app, "bound_push"), 0.01);
   EXPECT_EQ(numeric(*app, "tol"), 1e-5);  // over SolveOptions::tolerance too
   EXPECT_EQ(text(*app, "warm_start_init_point"), "yes");
+}
+
+// The same successful solve: the same iterations, objective and point.
+void expect_same(const Trajectory& a, const Trajectory& b, const std::string& what) {
+  SCOPED_TRACE(what);
+  EXPECT_TRUE(b.success) << b.status_text;  // a solved problem, so the comparison means something
+  EXPECT_EQ(a.success, b.success);
+  EXPECT_EQ(a.status_text, b.status_text);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.attempts, b.attempts);
+  EXPECT_NEAR(a.objective, b.objective, 1e-9 * std::abs(b.objective));
+  ASSERT_EQ(a.variables.rows(), b.variables.rows());
+  ASSERT_EQ(a.variables.cols(), b.variables.cols());
+  EXPECT_LT((a.variables - b.variables).cwiseAbs().maxCoeff(), 1e-8);
+}
+
+// 18 m straight ahead at 10 m/s over 20 knots: within reach of the time steps (<= 0.1 s).
+Scenario reachable() {
+  Scenario sc = straight();
+  sc.checkpoints[0].position->value = Eigen::Vector3d(18, 0, 0);
+  return sc;
+}
+
+TEST(PersistentSolver, AReSolveWithNewNumbersEqualsAFreshSolve) {
+  const ModelFile file = load_model_file(MORPHDRONE_TEST_MODEL);
+  ASSERT_EQ(file.model.joints_per_wing, 1);  // the n1 layout below
+  Scenario sc = reachable();
+  Solver solver(file.model, sc, file.limits);
+  const Trajectory built = solver.solve(Solver::Start::guess);
+  EXPECT_TRUE(built.success) << built.status_text;
+  expect_same(built, solve(file.model, sc, file.limits), "built");
+
+  sc.initial.velocity = Eigen::Vector3d(11, 0, 0.5);
+  solver.set_initial_state(sc.initial);
+  expect_same(solver.solve(Solver::Start::guess), solve(file.model, sc, file.limits),
+              "new initial state");
+
+  Model heavier = file.model;  // 5 % more of everything the base's inertia holds
+  namespace n1 = parameter_layout::n1;
+  heavier.parameters.segment(n1::base_inertia.offset, n1::base_inertia.size) *= 1.05;
+  solver.set_parameters(heavier.parameters);
+  expect_same(solver.solve(Solver::Start::guess), solve(heavier, sc, file.limits),
+              "new parameters");
+
+  sc.checkpoints[0].position->value = Eigen::Vector3d(19, 1, 0.5);
+  sc.checkpoints[0].position->tolerance = Eigen::Vector3d::Constant(0.2);
+  sc.obstacles[0].offset = -3.0;
+  sc.environment.wind = Eigen::Vector3d(-2, 0.5, 0);
+  solver.set_scenario(sc);
+  expect_same(solver.solve(Solver::Start::guess), solve(heavier, sc, file.limits),
+              "new scenario numbers");
+  EXPECT_EQ(solver.scenario().obstacles[0].offset, -3.0);
+}
+
+TEST(PersistentSolver, SetParametersNamesTheExpectedAndTheGivenSize) {
+  const ModelFile file = load_model_file(MORPHDRONE_TEST_MODEL);
+  Solver solver(file.model, straight(), file.limits);
+  const std::string error =
+      error_of([&] { solver.set_parameters(Eigen::VectorXd::Zero(10)); });
+  EXPECT_NE(error.find("expected " + std::to_string(file.model.parameters.size()) +
+                       " parameters"),
+            std::string::npos)
+      << error;
+  EXPECT_NE(error.find("got 10"), std::string::npos) << error;
+  Eigen::VectorXd bad = file.model.parameters;
+  bad[7] = std::nan("");
+  EXPECT_NE(error_of([&] { solver.set_parameters(bad); }).find("parameters[7] is not finite"),
+            std::string::npos);
+}
+
+TEST(PersistentSolver, SetScenarioRefusesAnotherStructureNamingTheDifference) {
+  const ModelFile file = load_model_file(MORPHDRONE_TEST_MODEL);
+  const Scenario built = straight();
+  Solver solver(file.model, built, file.limits);
+  struct Case {
+    std::function<void(Scenario&)> change;
+    std::string says;
+  };
+  const std::vector<Case> cases = {
+      {[](Scenario& s) { s = straight(21); }, "knots: built for 20, given 21"},
+      {[](Scenario& s) { s.obstacles.push_back(s.obstacles[0]); },
+       "obstacle count: built for 1, given 2"},
+      {[](Scenario& s) {
+         s.obstacles[0].kind = Obstacle::Kind::Sphere;
+         s.obstacles[0].center = Eigen::Vector3d(20, 0, 10);
+         s.obstacles[0].radius = 1.0;
+       },
+       "obstacles[0] shape: built for half-space, given sphere"},
+      {[](Scenario& s) {
+         s.checkpoints[0].position->hard = false;
+         s.checkpoints[0].position->weight = 1.0;
+       },
+       "checkpoints[0].position: built for hard, given soft"},
+      {[](Scenario& s) { s.checkpoints[0].velocity = Target{Eigen::Vector3d(10, 0, 0)}; },
+       "checkpoints[0].velocity: built for none, given hard"},
+  };
+  for (const Case& c : cases) {
+    Scenario other = built;
+    c.change(other);
+    const std::string error = error_of([&] { solver.set_scenario(other); });
+    EXPECT_NE(error.find("Solver::set_scenario: the scenario's structure differs (" + c.says),
+              std::string::npos)
+        << "expected '" << c.says << "', got '" << error << "'";
+  }
+  // a refused scenario leaves the solver as it was
+  EXPECT_EQ(solver.scenario().knots, 20);
+  // numbers that no solve could take are refused like the constructor refuses them
+  Scenario inside = built;
+  inside.obstacles[0].offset = 1.0;  // the ground above the start
+  EXPECT_NE(error_of([&] { solver.set_scenario(inside); }).find("contains the initial position"),
+            std::string::npos);
+}
+
+TEST(PersistentSolver, AWarmStartFromThePreviousSolutionNeedsFewerIterationsThanCold) {
+  const ModelFile file = load_model_file(MORPHDRONE_TEST_MODEL);
+  Scenario sc = reachable();
+  Solver solver(file.model, sc, file.limits);
+  EXPECT_FALSE(solver.has_last());
+  EXPECT_THROW(solver.last(), std::logic_error);
+  const Trajectory cold = solver.solve();  // no previous solution yet: the guess
+  ASSERT_TRUE(cold.success) << cold.status_text;
+  EXPECT_TRUE(solver.has_last());
+  EXPECT_EQ(solver.last().iterations, cold.iterations);
+  // the same problem again from its own solution
+  const Trajectory again = solver.solve(Solver::Start::previous);
+  ASSERT_TRUE(again.success) << again.status_text;
+  EXPECT_LT(again.iterations, cold.iterations);
+  EXPECT_NEAR(again.objective, cold.objective, 1e-4 * std::abs(cold.objective));
+  // a nearby initial state, as a receding horizon sees it: warm against cold on the same problem
+  sc.initial.velocity = Eigen::Vector3d(10.5, 0, 0);
+  solver.set_initial_state(sc.initial);
+  const Trajectory warm = solver.solve(Solver::Start::previous);
+  const Trajectory fresh = solver.solve(Solver::Start::guess);
+  ASSERT_TRUE(warm.success) << warm.status_text;
+  ASSERT_TRUE(fresh.success) << fresh.status_text;
+  EXPECT_LT(warm.iterations, fresh.iterations);
+  EXPECT_NEAR(warm.objective, fresh.objective, 1e-3 * std::abs(fresh.objective));
+  // a given trajectory is a warm start too; one of another shape is refused by name
+  const Trajectory given = solver.solve(warm);
+  EXPECT_TRUE(given.success) << given.status_text;
+  Trajectory wrong = warm;
+  wrong.variables.conservativeResize(Eigen::NoChange, 5);
+  EXPECT_NE(error_of([&] { solver.solve(wrong); }).find("the warm start's variables are"),
+            std::string::npos);
+  solver.reset();
+  EXPECT_FALSE(solver.has_last());
+  expect_same(solver.solve(), fresh, "after reset: from the guess");
 }
 
 }  // namespace
