@@ -14,6 +14,7 @@
 #include "morphdrone_build_info.hpp"  // written by CMake from cmake/build_info.hpp.in
 #include "morphdrone/model.hpp"
 #include "morphdrone/problem.hpp"
+#include "morphdrone/solver.hpp"
 
 namespace py = pybind11;
 using namespace morphdrone;
@@ -441,4 +442,40 @@ PYBIND11_MODULE(_core, m) {
       },
       py::arg("model"), py::arg("scenario"), py::arg("limits"), py::arg("options") = SolveOptions(),
       py::arg("warm_start") = nullptr);
+
+  // morphdrone::Solver (solver.hpp): one per thread; solve() releases the GIL, so Solver objects
+  // on different Python threads solve in parallel.
+  py::class_<Solver> solver(m, "Solver");
+  py::enum_<Solver::Start>(solver, "Start")
+      .value("previous", Solver::Start::previous)
+      .value("guess", Solver::Start::guess);
+  solver
+      .def(py::init<const Model&, const Scenario&, const Limits&, const SolveOptions&>(),
+           py::arg("model"), py::arg("scenario"), py::arg("limits"),
+           py::arg("options") = SolveOptions())
+      .def("set_initial_state", &Solver::set_initial_state, py::arg("initial"))
+      .def("set_parameters", &Solver::set_parameters, py::arg("parameters"))
+      .def("set_limits", &Solver::set_limits, py::arg("limits"))
+      .def("set_scenario", &Solver::set_scenario, py::arg("scenario"))
+      .def(
+          "solve",
+          [](Solver& s, Solver::Start start) {
+            py::gil_scoped_release release;
+            return s.solve(start);
+          },
+          py::arg("start") = Solver::Start::previous)
+      .def(
+          "solve",
+          [](Solver& s, const Trajectory& warm_start) {
+            py::gil_scoped_release release;
+            return s.solve(warm_start);
+          },
+          py::arg("warm_start"))
+      .def("reset", &Solver::reset)
+      .def_property_readonly("has_last", &Solver::has_last)
+      .def("last", &Solver::last)
+      .def_property_readonly("model", &Solver::model)
+      .def_property_readonly("scenario", &Solver::scenario)
+      .def_property_readonly("limits", &Solver::limits)
+      .def_property_readonly("options", &Solver::options);
 }

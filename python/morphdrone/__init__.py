@@ -10,6 +10,7 @@ __version__ = "0.1.0"
 
 
 _LAZY = {"solve": "morphdrone.solver", "SolveOptions": "morphdrone.solver",
+         "Solver": "morphdrone.solver",
          "Trajectory": "morphdrone.solver", "Model": "morphdrone.model",
          "Design": "morphdrone.design"}  # fmt: skip
 

@@ -14,10 +14,11 @@ import dataclasses
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 
-from .model import Model
+from .model import Model, as_description, variant_of
 from .model.description import ModelDescription
 from .model.parameters import Environment as ModelEnvironment
 
@@ -482,8 +483,20 @@ def solve(
 
     options, scenario, model = _prepare(design, scenario, options, model)
     desc = model.description
-    opts = _core.SolveOptions()
     psi = options.controller_weight or desc.controller_weight
+    opts = _core_options(options, psi)
+    core_sc = core_scenario(scenario)
+    lim = limits_of(desc, options)
+    ws = warm_start._to_core() if warm_start is not None else None
+    result = _core.solve(model.core, core_sc, lim, opts, ws)
+    return Trajectory._from_core(result, _meta(model, scenario, psi))
+
+
+def _core_options(options: SolveOptions, psi: float):
+    """The C++ SolveOptions of `options`, with the controller weight psi."""
+    from . import _core
+
+    opts = _core.SolveOptions()
     opts.controller_weight = float(psi)
     opts.tolerance = options.tolerance
     opts.acceptable_tolerance = options.acceptable_tolerance
@@ -501,12 +514,148 @@ def solve(
     opts.ldl_factorization = options.ldl_factorization
     opts.ldl_relaxation = [float(v) for v in options.ldl_relaxation or ()]
     opts.ldl_dump_kkt = str(options.ldl_dump_kkt)
-    core_sc = core_scenario(scenario)
-    lim = limits_of(desc, options)
-    ws = warm_start._to_core() if warm_start is not None else None
-    result = _core.solve(model.core, core_sc, lim, opts, ws)
+    return opts
+
+
+def _meta(model: Model, scenario, psi: float) -> dict:
     variant = model.variant
-    meta = {"design": desc.name, "scenario": scenario.name, "controller_weight": psi,
-            "joints_per_wing": variant.joints_per_wing, "kind": variant.family,
-            "variant": variant.key}  # fmt: skip
-    return Trajectory._from_core(result, meta)
+    return {"design": model.description.name, "scenario": scenario.name,
+            "controller_weight": psi, "joints_per_wing": variant.joints_per_wing,
+            "kind": variant.family, "variant": variant.key}  # fmt: skip
+
+
+def structure_key(scenario) -> tuple:
+    """What a `Solver` is built for besides the design: the knots, each checkpoint's knot and
+    quantities (hard or soft, velocity axes) and each obstacle's shape. Scenarios with the same
+    key differ only in numbers, which `Solver.set_scenario` takes without rebuilding."""
+
+    def kind(t) -> str:
+        return "none" if t is None else ("hard" if t.tolerance is not None else "soft")
+
+    checkpoints = tuple(
+        (
+            int(c.knot),
+            kind(c.position),
+            kind(c.velocity),
+            c.velocity_frame if c.velocity is not None else "",
+            kind(c.orientation),
+            kind(c.angular_velocity),
+        )
+        for c in scenario.checkpoints
+    )
+    return (int(scenario.knots), checkpoints, tuple(type(o).__name__ for o in scenario.obstacles))
+
+
+WarmStart = Literal["previous", "guess"] | Trajectory
+
+
+class Solver:
+    """A persistent solver: built once for a design and a scenario's structure, then re-solved
+    with a new initial state, another design of the same variant, a scenario of the same
+    structure (`structure_key`) or a warm start, without rebuilding the C++ transcription or
+    the Ipopt application (C++ morphdrone::Solver, cpp/include/morphdrone/solver.hpp).
+
+        solver = Solver(design, "slalom")
+        first = solver.solve()                  # from the initial guess
+        solver.set_initial_state(next_state)    # morphdrone.scenarios.InitialState
+        second = solver.solve()                 # from the previous solution
+
+    `solve(warm_start)`: "previous" (the default) starts from the last solution, with its
+    multipliers (the guess when there is none yet, or after `reset()`); "guess" from the
+    scenario's initial guess, as `solve()` without a warm start (the same result); a Trajectory
+    of this problem's shape from that trajectory. Not thread safe: one Solver per thread (the
+    GIL is released during a solve, so Solvers on different threads run in parallel). Bad input
+    raises ValueError naming what is wrong, as `solve` does."""
+
+    def __init__(self, design_or_description, scenario, options: SolveOptions | None = None,
+                 model: Model | None = None) -> None:  # fmt: skip
+        from . import _core
+
+        options, scenario, model = _prepare(design_or_description, scenario, options, model)
+        self._options = options
+        self._scenario = scenario
+        self._model = model
+        self._psi = options.controller_weight or model.description.controller_weight
+        self._core = _core.Solver(model.core, core_scenario(scenario),
+                                  limits_of(model.description, options),
+                                  _core_options(options, self._psi))  # fmt: skip
+        self._last: Trajectory | None = None
+
+    @property
+    def scenario(self):
+        return self._scenario
+
+    @property
+    def model(self) -> Model:
+        return self._model
+
+    @property
+    def options(self) -> SolveOptions:
+        return self._options
+
+    @property
+    def last(self) -> Trajectory | None:
+        """The last solve's result, None before the first solve and after `reset()`."""
+        return self._last
+
+    def set_initial_state(self, initial) -> None:
+        """A new initial state (a morphdrone.scenarios.InitialState), validated as in `solve`."""
+        scenario = dataclasses.replace(self._scenario, initial=initial)
+        self._core.set_initial_state(core_scenario(scenario).initial)
+        self._scenario = scenario
+
+    def set_scenario(self, scenario) -> None:
+        """A scenario (or built-in name) of the same `structure_key`; ValueError naming the first
+        difference otherwise (build a new Solver for it)."""
+        from .scenarios import load_scenario
+
+        if isinstance(scenario, str):
+            scenario = load_scenario(scenario)
+        self._core.set_scenario(core_scenario(scenario))
+        self._scenario = scenario
+
+    def set_design(self, design_or_description) -> None:
+        """Another design of the same model variant: its parameters are packed again and its
+        limits replace the old ones. ValueError for another variant (another parameter layout
+        and generated model: build a new Solver) or, when the options leave the controller
+        weight to the design, another controller weight."""
+        desc = as_description(design_or_description)
+        variant = variant_of(desc)
+        if variant.key != self._model.variant.key:
+            raise ValueError(
+                f"Solver.set_design: {desc.name!r} is variant {variant.key!r}, this Solver was "
+                f"built for variant {self._model.variant.key!r} (another parameter layout and "
+                "generated model): build a new Solver for it"
+            )
+        psi = self._options.controller_weight or desc.controller_weight
+        if psi != self._psi:
+            raise ValueError(
+                f"Solver.set_design: {desc.name!r} has controller weight {psi}, this Solver "
+                f"solves with {self._psi}: build a new Solver, or set "
+                "SolveOptions.controller_weight to fly both designs with one weight"
+            )
+        model = Model(desc, self._model.environment)
+        self._core.set_limits(limits_of(desc, self._options))
+        self._core.set_parameters(model.core.parameters)
+        self._model = model
+
+    def solve(self, warm_start: WarmStart = "previous") -> Trajectory:
+        """One solve (never raises for a solver failure: the result says so)."""
+        from . import _core
+
+        if isinstance(warm_start, Trajectory):
+            result = self._core.solve(warm_start._to_core())
+        elif warm_start in ("previous", "guess"):
+            result = self._core.solve(getattr(_core.Solver.Start, warm_start))
+        else:
+            raise ValueError(
+                f"Solver.solve: warm_start {warm_start!r}: must be 'previous', 'guess' or a "
+                "Trajectory"
+            )
+        self._last = Trajectory._from_core(result, _meta(self._model, self._scenario, self._psi))
+        return self._last
+
+    def reset(self) -> None:
+        """Forget the last solution: the next solve("previous") starts from the guess."""
+        self._core.reset()
+        self._last = None

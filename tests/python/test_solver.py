@@ -380,3 +380,91 @@ def test_auto_linear_solver_without_ldl_warns_once(monkeypatch):
         warnings.simplefilter("error")  # once per process: the second check is silent
         SolveOptions().validate()
     SolveOptions(linear_solver="mumps").validate()  # an explicit choice is not warned about
+
+
+# -- the persistent Solver -------------------------------------------------------------------------
+
+
+def _same(a: Trajectory, b: Trajectory) -> None:
+    assert (a.success, a.status_text, a.iterations, a.attempts) == (
+        b.success,
+        b.status_text,
+        b.iterations,
+        b.attempts,
+    )
+    assert a.objective == pytest.approx(b.objective, rel=1e-9)
+    np.testing.assert_allclose(a.variables, b.variables, rtol=0, atol=1e-8)
+
+
+def _heavier(design):
+    """The same variant with a 5 % heavier base and a 10 % weaker propeller."""
+    import dataclasses
+
+    desc = design.to_description()
+    base = dataclasses.replace(desc.base_inertia, mass=desc.base_inertia.mass * 1.05)
+    prop = dataclasses.replace(desc.propulsion, thrust_limit=desc.propulsion.thrust_limit * 0.9)
+    return dataclasses.replace(desc, name="heavier", base_inertia=base, propulsion=prop)
+
+
+def test_persistent_solver_resolves_new_numbers_as_a_fresh_solve_does():
+    import dataclasses
+
+    from morphdrone import Solver
+
+    design = load_example(DESIGN)
+    sc = straight(end=20.0)
+    solver = Solver(design, sc)
+    _same(solver.solve("guess"), solve(design, sc))
+
+    initial = InitialState(velocity=np.array([11.0, 0.0, 0.5]))
+    solver.set_initial_state(initial)
+    sc = dataclasses.replace(sc, initial=initial)
+    _same(solver.solve("guess"), solve(design, sc))
+
+    moved = dataclasses.replace(straight(end=22.0), initial=initial)
+    solver.set_scenario(moved)
+    assert solver.scenario is moved
+    _same(solver.solve("guess"), solve(design, moved))
+
+    heavier = _heavier(design)
+    solver.set_design(heavier)
+    _same(solver.solve("guess"), solve(heavier, moved))
+    assert solver.last.meta["design"] == "heavier"
+
+
+def test_persistent_solver_refuses_another_variant_structure_or_parameter_layout():
+    from morphdrone import Solver
+
+    design = load_example(DESIGN)
+    solver = Solver(design, straight())
+    with pytest.raises(ValueError, match=r"variant 'n2', this Solver was built for variant 'n1'"):
+        solver.set_design(load_example("sweep_twist"))
+    with pytest.raises(ValueError, match=r"structure differs \(knots: built for 20, given 21\)"):
+        solver.set_scenario(straight(knots=21))
+    with pytest.raises(ValueError, match=r"obstacle count: built for 0, given 1"):
+        solver.set_scenario(straight(obstacles=(Sphere(np.array([5.0, 0, 3]), 1.0),)))
+    n = solver.model.core.parameters.size
+    with pytest.raises(ValueError, match=rf"expected {n} parameters .* got 10"):
+        solver._core.set_parameters(np.zeros(10))
+    with pytest.raises(ValueError, match="must be 'previous', 'guess' or a Trajectory"):
+        solver.solve("warm")
+    assert solver.scenario.knots == 20  # nothing refused changed it
+
+
+def test_persistent_solver_warm_starts_from_its_previous_solution():
+    from morphdrone import Solver
+
+    design = load_example(DESIGN)
+    solver = Solver(design, straight(end=20.0))
+    assert solver.last is None
+    cold = solver.solve()  # no previous solution yet: the guess
+    assert cold.success, cold.status_text
+    again = solver.solve("previous")
+    assert again.success, again.status_text
+    assert again.iterations < cold.iterations
+    assert solver.last is again
+    given = solver.solve(cold)
+    assert given.success and given.iterations < cold.iterations
+    solver.reset()
+    assert solver.last is None
+    _same(solver.solve(), cold)  # after reset: from the guess again
