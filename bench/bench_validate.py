@@ -3,6 +3,14 @@ processes, the result store, trajectory files), over a random sample of the 972 
 
     PYTHONPATH=python python bench/bench_validate.py --n 24 --workers 2
     PYTHONPATH=python python bench/bench_validate.py --design sweep_twist --n 6 --json
+    PYTHONPATH=python python bench/bench_validate.py --n 120 --seed 1 --task-timeout 0 \
+        --solver both --rounds 2
+
+`--solver both` runs the same sample with a persistent solver per worker (ValidateOptions.
+persistent_solver) and with one built per solve, in turns (rebuild, persistent, then persistent,
+rebuild, ...), each turn from an empty store, and reports both arms' solves per minute (median over
+the rounds) and their ratio. The persistent solver lives in the worker processes, so it needs
+`--task-timeout 0` (a task timeout runs each solve in its own child process).
 
 The default design is opt1 of the published work (../shared/reference/designs/opt1.urdf + .toml).
 Every run starts from an empty store (a temporary folder unless --out), so every task is solved.
@@ -62,10 +70,16 @@ def main(argv: list[str] | None = None) -> int:
                     help="upper bound of the time steps [s] (default: the paper's)")  # fmt: skip
     ap.add_argument("--linear-solver", default="auto",
                     help="auto (ours when built), ldl or mumps")  # fmt: skip
+    ap.add_argument("--solver", choices=("rebuild", "persistent", "both"), default="rebuild",
+                    help="a solver built per solve, one kept per worker and structure, or both "
+                    "arms in turns (default: rebuild)")  # fmt: skip
+    ap.add_argument("--rounds", type=int, default=1, help="with --solver both: turns per arm")
     ap.add_argument("--json", action="store_true", help="print the figures as JSON")
     args = ap.parse_args(argv)
+    if args.solver == "both" and (args.out or args.deadline):
+        ap.error("--solver both runs each arm from its own empty temporary store: no --out or "
+                 "--deadline")  # fmt: skip
 
-    from morphdrone import validate as v
     from morphdrone.scenarios import load_scenario, validation_sweep
 
     design = _design(args.design)
@@ -79,9 +93,62 @@ def main(argv: list[str] | None = None) -> int:
     signal.signal(signal.SIGALRM, stop)
     if args.deadline:
         signal.setitimer(signal.ITIMER_REAL, args.deadline)
-    unfinished: list[str] = []
     solve = {"max_cpu_time": args.max_cpu_time, "time_step_max": args.time_step_max,
              "linear_solver": args.linear_solver}  # fmt: skip
+    if args.solver != "both":
+        figures = _run(args, design, names, scenarios, solve, args.solver == "persistent")
+        return _print(args, figures)
+    if args.task_timeout:
+        sys.exit(
+            "error: --solver both needs --task-timeout 0: with a task timeout each solve "
+            "runs in its own child process, which starts without a persistent solver"
+        )
+    arms: dict[str, list[dict]] = {"rebuild": [], "persistent": []}
+    for r in range(args.rounds):
+        order = ["rebuild", "persistent"] if r % 2 == 0 else ["persistent", "rebuild"]
+        for arm in order:
+            figures = _run(args, design, names, scenarios, solve, arm == "persistent")
+            rate = figures["success_rate"] or 0.0
+            print(f"round {r + 1} {arm}: {figures['solves_per_minute']} solves/min, solved "
+                  f"{rate:.1%} of {figures['solved']}", file=sys.stderr)  # fmt: skip
+            arms[arm].append(figures)
+    summary: dict = {"design": design.name, "scenarios": args.n, "seed": args.seed,
+                     "workers": args.workers, "rounds": args.rounds,
+                     "time_step_max": args.time_step_max}  # fmt: skip
+    for arm, runs in arms.items():
+        summary[arm] = {
+            "solves_per_minute_median": _median([f["solves_per_minute"] or 0.0 for f in runs]),
+            "solves_per_minute": [f["solves_per_minute"] for f in runs],
+            "success_rate": [f["success_rate"] for f in runs],
+            "median_iterations": [f["median_iterations"] for f in runs],
+            "median_solve_time_s": [f["median_solve_time_s"] for f in runs],
+            "unfinished": sum(len(f["unfinished"]) for f in runs),
+        }
+    base = summary["rebuild"]["solves_per_minute_median"]
+    summary["persistent_over_rebuild"] = (
+        summary["persistent"]["solves_per_minute_median"] / base if base else None
+    )
+    if args.json:
+        print(json.dumps(summary, indent=2))
+        return 0
+    print(f"design {design.name}, {args.n} validation scenarios (seed {args.seed}, "
+          f"time steps <= {args.time_step_max} s), local processes x{args.workers}, "
+          f"{args.rounds} rounds")  # fmt: skip
+    for arm in arms:
+        a = summary[arm]
+        rates = ", ".join(f"{x:.1%}" for x in a["success_rate"] if x is not None)
+        print(f"  {arm:10s} {a['solves_per_minute_median']:7.2f} solves/min (median of "
+              f"{a['solves_per_minute']}), solved {rates}")  # fmt: skip
+    print(f"  persistent / rebuild  {summary['persistent_over_rebuild']:.3f}")
+    return 0
+
+
+def _run(args: argparse.Namespace, design, names: list[str], scenarios: list, solve: dict,
+         persistent: bool) -> dict:  # fmt: skip
+    """One sweep of the sample from an empty store: its figures."""
+    from morphdrone import validate as v
+
+    unfinished: list[str] = []
     with tempfile.TemporaryDirectory(prefix="bench-validate-") as tmp:
         out = Path(args.out) if args.out else Path(tmp)
         if (out / v.STORE_NAME).exists():
@@ -92,6 +159,7 @@ def main(argv: list[str] | None = None) -> int:
             _, store, options = v.run_validation(
                 [design], scenarios, out, workers=args.workers, scheduler=args.scheduler,
                 solve=solve, task_timeout=args.task_timeout or None,
+                persistent_solver=persistent,
             )  # fmt: skip
         except KeyboardInterrupt:
             from morphdrone.store import ResultStore
@@ -112,6 +180,7 @@ def main(argv: list[str] | None = None) -> int:
         "scenarios": args.n,
         "seed": args.seed,
         "backend": args.scheduler or f"local processes x{args.workers}",
+        "solver": "persistent" if persistent else "rebuild",
         "solved": len(rows),
         "unfinished": unfinished,
         "wall_time_s": round(wall, 2),
@@ -129,19 +198,25 @@ def main(argv: list[str] | None = None) -> int:
             if not r["success"]
         ),
     }
+    return figures
+
+
+def _print(args: argparse.Namespace, figures: dict) -> int:
+    n, wall, unfinished = figures["solved"], figures["wall_time_s"], figures["unfinished"]
     if args.json:  # NaN is not JSON: null
         clean = {k: (None if isinstance(x, float) and x != x else x) for k, x in figures.items()}
         print(json.dumps(clean, indent=2))
         return 0
     print(f"design {figures['design']}, {args.n} validation scenarios (seed {args.seed}, "
           f"time steps <= {args.time_step_max} s), "
-          f"{figures['backend']}")  # fmt: skip
-    print(f"  wall time            {wall:8.1f} s for {len(rows)} solves")
+          f"{figures['backend']}, solver {figures['solver']}")  # fmt: skip
+    print(f"  wall time            {wall:8.1f} s for {n} solves")
     if unfinished:
         print(f"  UNFINISHED           {len(unfinished)} (stopped): {', '.join(unfinished)}")
     print(f"  solves per minute    {figures['solves_per_minute']}")
-    rate = figures["success_rate"] if rows else float("nan")
-    print(f"  success rate         {len(ok)}/{len(rows)} = {rate:.1%} (of the finished)")
+    rate = figures["success_rate"] if n else float("nan")
+    ok = round(rate * n) if n else 0
+    print(f"  success rate         {ok}/{n} = {rate:.1%} (of the finished)")
     print(f"  median solve time    {figures['median_solve_time_s']:8.2f} s (all), "
           f"{figures['median_solve_time_success_s']:.2f} s (successes)")  # fmt: skip
     print(f"  median iterations    {figures['median_iterations']:8.0f}")

@@ -46,11 +46,19 @@ class ValidateOptions:
     it, e.g. in its restoration phase). Not applied inside Dask workers (no children there).
     `solve` and `task_timeout` key the results in the store; `run_dir` does not, so a run folder
     can be moved or trajectories switched off freely.
+
+    persistent_solver: each worker process keeps one morphdrone.Solver per (design, solve
+    options, scenario structure) and re-solves it with each scenario's numbers from the initial
+    guess, so the result is the one a fresh solve gives (the same iterations and point; it does
+    not key the store). It pays only where the solve runs in the worker itself: without
+    task_timeout, or inside Dask workers; with a timeout each solve runs in its own child
+    process, which starts with no solver.
     """
 
     solve: dict[str, Any] = field(default_factory=dict)
     run_dir: str | None = None
     task_timeout: float | None = None
+    persistent_solver: bool = False
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {"solve": dict(sorted(self.solve.items()))}
@@ -146,10 +154,30 @@ def _evaluate_with_timeout(design: Any, scenario: Any, options: ValidateOptions,
             proc.join()
 
 
-def _evaluate_here(design: Any, scenario: Any, options: ValidateOptions) -> dict[str, Any]:
-    from .solver import solve
+# This process's persistent solvers (ValidateOptions.persistent_solver), the most recent last.
+_SOLVERS: dict[tuple[Any, ...], Any] = {}
+_MAX_SOLVERS = 16  # a sweep of the paper's 972 scenarios has 6 structures per design
 
-    traj = solve(design, scenario, options.solve_options())
+
+def _solve(design: Any, scenario: Any, options: ValidateOptions) -> Any:
+    from .solver import Solver, solve, structure_key
+
+    if not options.persistent_solver:
+        return solve(design, scenario, options.solve_options())
+    key = (design.design_id(), options_hash(options.to_dict()), structure_key(scenario))
+    solver = _SOLVERS.pop(key, None)
+    if solver is None:
+        solver = Solver(design, scenario, options.solve_options())
+    else:
+        solver.set_scenario(scenario)
+    _SOLVERS[key] = solver
+    while len(_SOLVERS) > _MAX_SOLVERS:
+        del _SOLVERS[next(iter(_SOLVERS))]
+    return solver.solve("guess")
+
+
+def _evaluate_here(design: Any, scenario: Any, options: ValidateOptions) -> dict[str, Any]:
+    traj = _solve(design, scenario, options)
     res: dict[str, Any] = {
         "success": bool(traj.success),
         "status": traj.status_text,
@@ -194,12 +222,15 @@ def run_validation(
     trajectories: bool = True,
     progress: bool = True,
     task_timeout: float | None = None,
+    persistent_solver: bool = False,
 ) -> tuple[SweepSummary, ResultStore, ValidateOptions]:
     """Run (or resume) the sweep into run_dir/results.sqlite; returns the sweep summary, the store
-    and the options (whose hash keys this run's results)."""
+    and the options (whose hash keys this run's results). persistent_solver: see
+    ValidateOptions."""
     run = Path(run_dir).resolve()
     options = ValidateOptions(solve=dict(solve or {}), run_dir=str(run) if trajectories else None,
-                              task_timeout=task_timeout)  # fmt: skip
+                              task_timeout=task_timeout,
+                              persistent_solver=persistent_solver)  # fmt: skip
     options.solve_options().validate()  # a bad option: one clear error before anything is written
     run.mkdir(parents=True, exist_ok=True)
     store = ResultStore(run / STORE_NAME)

@@ -175,3 +175,30 @@ def test_task_timeout_kills_a_long_solve():
     assert res["timeout"] is True and res["solve_time"] == 0.2
     assert not multiprocessing.active_children()  # the solver process is gone
     assert options_hash(ValidateOptions(task_timeout=0.2)) != options_hash(ValidateOptions())
+
+
+def test_persistent_solver_in_a_worker_gives_the_results_of_a_fresh_solve():
+    import numpy as np
+    from morphdrone import validate as v
+    from morphdrone.design import load_example
+    from morphdrone.scenarios import Checkpoint, InitialState, Scenario, Target
+
+    def straight(end: float) -> Scenario:
+        return Scenario(
+            name=f"straight {end}",
+            knots=20,
+            initial=InitialState(velocity=np.array([10.0, 0, 0])),
+            checkpoints=(Checkpoint(knot=20, position=Target(np.array([end, 0, 0]), 1.0)),),
+        )
+
+    design = load_example("twist")
+    fresh = v.ValidateOptions()
+    kept = v.ValidateOptions(persistent_solver=True)
+    assert v.options_hash(fresh) == v.options_hash(kept)  # the same results: the same key
+    v._SOLVERS.clear()
+    for end in (18.0, 20.0, 22.0):
+        a = v._evaluate_here(design, straight(end), fresh)
+        b = v._evaluate_here(design, straight(end), kept)
+        assert (a["success"], a["iterations"]) == (b["success"], b["iterations"])
+        assert a["energy"] == pytest.approx(b["energy"], rel=1e-9)
+    assert len(v._SOLVERS) == 1  # one structure: one solver, re-solved
