@@ -195,6 +195,8 @@ PYBIND11_MODULE(_core, m) {
   MD_FIELD(function_time);
   MD_FIELD(linear_solver_time);
   MD_FIELD(factorizations);
+  MD_FIELD(perturbed_pivots);
+  MD_FIELD(mumps_fallbacks);
   MD_FIELD(objective);
   MD_FIELD(mission_time);
   MD_FIELD(energy);

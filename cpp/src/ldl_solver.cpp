@@ -1,6 +1,7 @@
 #include "ldl_solver.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <deque>
@@ -21,6 +22,17 @@ namespace {
 // value of OSQP and Clarabel for convex problems): median / p90 42 / 167 against 46 / 380, with
 // MUMPS 46 / 155.
 constexpr double kRegularization = 1e-10;
+
+// The dynamic regularisation's thresholds, one per quality level (IncreaseQuality moves up).
+// 1e-14 leaves the static regularisation's pivots alone (-1e-10 against rows of magnitude up to
+// 1e4) and catches pivots that cancellation has left at rounding level; at 1e-6 the factor's
+// entries are bounded by 1e6, and a larger perturbation is no longer undone by refinement.
+constexpr double kPivotThresholds[] = {1e-14, 1e-12, 1e-10, 1e-8, 1e-6};
+constexpr int kQualityLevels = sizeof(kPivotThresholds) / sizeof(kPivotThresholds[0]);
+
+// A perturbed pivot's magnitude relative to its row (and column): the static regularisation's,
+// or the threshold when that is larger.
+double pivot_delta(double threshold) { return std::max(kRegularization, threshold); }
 
 // SolveOptions::ldl_relaxation as SupernodalLdl's bounds (solve() checked its six numbers).
 SupernodalLdl::Relaxation relaxation_of(const std::vector<double>& given) {
@@ -131,7 +143,10 @@ Ipopt::ESymSolverStatus LdlSolver::InitializeStructure(Ipopt::Index dim, Ipopt::
   const ScopeTimer timer(statistics_);
   // The augmented system is [x, s, c, d] with dim = n_x + m_d + m_c + m_d.
   const int n_x = dim - n_equalities_ - 2 * n_inequalities_;
-  if (n_x <= 0) return Ipopt::SYMSOLVER_FATAL_ERROR;
+  if (n_x <= 0) {
+    gave_up_ = true;
+    return Ipopt::SYMSOLVER_FATAL_ERROR;
+  }
   dim_ = dim;
   first_multiplier_row_ = n_x + n_inequalities_;
   // Ipopt's CSR of the upper triangle, row by row, is our lower triangle column by column; add
@@ -141,7 +156,10 @@ Ipopt::ESymSolverStatus LdlSolver::InitializeStructure(Ipopt::Index dim, Ipopt::
   std::vector<char> has_diagonal(dim, 0);
   for (int r = 0; r < dim; ++r)
     for (int k = ia[r]; k < ia[r + 1]; ++k) {
-      if (ja[k] < r) return Ipopt::SYMSOLVER_FATAL_ERROR;  // not the format we asked for
+      if (ja[k] < r) {  // not the format we asked for
+        gave_up_ = true;
+        return Ipopt::SYMSOLVER_FATAL_ERROR;
+      }
       pattern.emplace_back(ja[k], r, 1.0);
       if (ja[k] == r) has_diagonal[r] = 1;
     }
@@ -163,18 +181,48 @@ Ipopt::ESymSolverStatus LdlSolver::InitializeStructure(Ipopt::Index dim, Ipopt::
   }
   values_.assign(nonzeros, 0.0);
   factor_ok_ = false;
+  expected_sign_.assign(dim, 1);
+  std::fill(expected_sign_.begin() + first_multiplier_row_, expected_sign_.end(), -1);
   if (!use_simplicial_) {
     supernodal_ = SupernodalLdl(relaxation_);
     std::vector<int> position;
-    if (ordering_cache().find(matrix_, position))
-      return supernodal_.analyze(matrix_, position) ? Ipopt::SYMSOLVER_SUCCESS
-                                                    : Ipopt::SYMSOLVER_FATAL_ERROR;
-    if (!supernodal_.analyze(matrix_)) return Ipopt::SYMSOLVER_FATAL_ERROR;
-    ordering_cache().add(matrix_, supernodal_.position());
+    bool analysed;
+    if (ordering_cache().find(matrix_, position)) {
+      analysed = supernodal_.analyze(matrix_, position);
+    } else {
+      analysed = supernodal_.analyze(matrix_);
+      if (analysed) ordering_cache().add(matrix_, supernodal_.position());
+    }
+    if (!analysed || !supernodal_.set_pivot_control(expected_sign_, pivot_threshold(),
+                                                  pivot_delta(pivot_threshold()))) {
+      gave_up_ = true;
+      return Ipopt::SYMSOLVER_FATAL_ERROR;
+    }
     return Ipopt::SYMSOLVER_SUCCESS;
   }
   ldl_.analyzePattern(matrix_);
-  return ldl_.info() == Eigen::Success ? Ipopt::SYMSOLVER_SUCCESS : Ipopt::SYMSOLVER_FATAL_ERROR;
+  if (ldl_.info() == Eigen::Success) return Ipopt::SYMSOLVER_SUCCESS;
+  gave_up_ = true;
+  return Ipopt::SYMSOLVER_FATAL_ERROR;
+}
+
+double LdlSolver::pivot_threshold() const { return kPivotThresholds[quality_level_]; }
+
+bool LdlSolver::IncreaseQuality() {
+  if (use_simplicial_ || quality_level_ + 1 >= kQualityLevels) {
+    gave_up_ = true;
+    return false;
+  }
+  ++quality_level_;
+  if (statistics_ != nullptr) ++statistics_->quality_increases;
+  // the next MultiSolve factors again, with the larger threshold
+  factor_ok_ = false;
+  if (dim_ > 0 && !supernodal_.set_pivot_control(expected_sign_, pivot_threshold(),
+                                                  pivot_delta(pivot_threshold()))) {
+    gave_up_ = true;
+    return false;
+  }
+  return true;
 }
 
 Ipopt::ESymSolverStatus LdlSolver::factorize() {
@@ -189,9 +237,18 @@ Ipopt::ESymSolverStatus LdlSolver::factorize() {
   }
   factor_ok_ = false;
   if (!use_simplicial_) {
-    // fails on an exactly zero or a non-finite pivot
+    // fails on a non-finite pivot (tiny ones are perturbed)
     if (!supernodal_.factorize(matrix_)) return Ipopt::SYMSOLVER_SINGULAR;
+    if (statistics_ != nullptr) statistics_->perturbed_pivots += supernodal_.perturbed_pivots();
     negative_pivots_ = supernodal_.negative_pivots();
+    // A null pivot: the matrix is singular. A perturbed primal pivot: the Hessian block is
+    // singular in this elimination order (a variable with a zero Hessian entry, eliminated
+    // before its constraints); a local perturbation would change the step behind Ipopt's back
+    // (on opt1's slalom: 55 iterations instead of 37), so Ipopt is told, and perturbs the whole
+    // Hessian block itself (delta_w) as with any singular matrix. Perturbed multiplier pivots
+    // are the multiplier block's regularisation, which Ipopt's refinement undoes.
+    if (supernodal_.null_pivots() > 0 || supernodal_.perturbed_positive_pivots() > 0)
+      return Ipopt::SYMSOLVER_SINGULAR;
     factor_ok_ = true;
     return Ipopt::SYMSOLVER_SUCCESS;
   }
@@ -229,22 +286,194 @@ Ipopt::ESymSolverStatus LdlSolver::MultiSolve(bool new_matrix, const Ipopt::Inde
 
 bool ldl_solver_available() { return true; }
 
+namespace {
+
+using Ipopt::Index;
+using Ipopt::Number;
+
+// A TNLP that forwards to another and keeps the start it gave first (x, and the multipliers when
+// Ipopt asked for them): a rerun then starts where the first run started, although the first
+// run's finalize_solution has overwritten the warm-start multipliers the wrapped TNLP holds.
+class StartReplay final : public Ipopt::TNLP {
+ public:
+  explicit StartReplay(const Ipopt::SmartPtr<Ipopt::TNLP>& inner) : inner_(inner) {}
+
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
+                    IndexStyleEnum& index_style) override {
+    return inner_->get_nlp_info(n, m, nnz_jac_g, nnz_h_lag, index_style);
+  }
+  bool get_var_con_metadata(Index n, StringMetaDataMapType& var_string_md,
+                            IntegerMetaDataMapType& var_integer_md,
+                            NumericMetaDataMapType& var_numeric_md, Index m,
+                            StringMetaDataMapType& con_string_md,
+                            IntegerMetaDataMapType& con_integer_md,
+                            NumericMetaDataMapType& con_numeric_md) override {
+    return inner_->get_var_con_metadata(n, var_string_md, var_integer_md, var_numeric_md, m,
+                                        con_string_md, con_integer_md, con_numeric_md);
+  }
+  bool get_bounds_info(Index n, Number* x_l, Number* x_u, Index m, Number* g_l,
+                       Number* g_u) override {
+    return inner_->get_bounds_info(n, x_l, x_u, m, g_l, g_u);
+  }
+  bool get_scaling_parameters(Number& obj_scaling, bool& use_x_scaling, Index n, Number* x_scaling,
+                              bool& use_g_scaling, Index m, Number* g_scaling) override {
+    return inner_->get_scaling_parameters(obj_scaling, use_x_scaling, n, x_scaling, use_g_scaling,
+                                          m, g_scaling);
+  }
+  bool get_variables_linearity(Index n, LinearityType* var_types) override {
+    return inner_->get_variables_linearity(n, var_types);
+  }
+  bool get_constraints_linearity(Index m, LinearityType* const_types) override {
+    return inner_->get_constraints_linearity(m, const_types);
+  }
+  // Ipopt may ask for the parts in separate calls (x, then the multipliers): each part comes from
+  // the wrapped TNLP the first time it is asked for, and from the record afterwards.
+  bool get_starting_point(Index n, bool init_x, Number* x, bool init_z, Number* z_L, Number* z_U,
+                          Index m, bool init_lambda, Number* lambda) override {
+    const bool new_x = init_x && !have_x_, new_z = init_z && !have_z_,
+               new_lambda = init_lambda && !have_lambda_;
+    if (new_x || new_z || new_lambda) {
+      if (!inner_->get_starting_point(n, new_x, x, new_z, z_L, z_U, m, new_lambda, lambda))
+        return false;
+      if (new_x) x_.assign(x, x + n);
+      if (new_z) {
+        z_lower_.assign(z_L, z_L + n);
+        z_upper_.assign(z_U, z_U + n);
+      }
+      if (new_lambda) lambda_.assign(lambda, lambda + m);
+      have_x_ = have_x_ || new_x;
+      have_z_ = have_z_ || new_z;
+      have_lambda_ = have_lambda_ || new_lambda;
+    }
+    auto replay = [](bool wanted, const std::vector<double>& from, Number* to, Index size) {
+      if (!wanted) return true;
+      if (static_cast<Index>(from.size()) != size) return false;
+      std::copy(from.begin(), from.end(), to);
+      return true;
+    };
+    return replay(init_x, x_, x, n) && replay(init_z, z_lower_, z_L, n) &&
+           replay(init_z, z_upper_, z_U, n) && replay(init_lambda, lambda_, lambda, m);
+  }
+  bool get_warm_start_iterate(Ipopt::IteratesVector& warm_start_iterate) override {
+    return inner_->get_warm_start_iterate(warm_start_iterate);
+  }
+  bool eval_f(Index n, const Number* x, bool new_x, Number& obj_value) override {
+    return inner_->eval_f(n, x, new_x, obj_value);
+  }
+  bool eval_grad_f(Index n, const Number* x, bool new_x, Number* grad_f) override {
+    return inner_->eval_grad_f(n, x, new_x, grad_f);
+  }
+  bool eval_g(Index n, const Number* x, bool new_x, Index m, Number* g) override {
+    return inner_->eval_g(n, x, new_x, m, g);
+  }
+  bool eval_jac_g(Index n, const Number* x, bool new_x, Index m, Index nele_jac, Index* iRow,
+                  Index* jCol, Number* values) override {
+    return inner_->eval_jac_g(n, x, new_x, m, nele_jac, iRow, jCol, values);
+  }
+  bool eval_h(Index n, const Number* x, bool new_x, Number obj_factor, Index m,
+              const Number* lambda, bool new_lambda, Index nele_hess, Index* iRow, Index* jCol,
+              Number* values) override {
+    return inner_->eval_h(n, x, new_x, obj_factor, m, lambda, new_lambda, nele_hess, iRow, jCol,
+                          values);
+  }
+  void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number* z_L,
+                         const Number* z_U, Index m, const Number* g, const Number* lambda,
+                         Number obj_value, const Ipopt::IpoptData* ip_data,
+                         Ipopt::IpoptCalculatedQuantities* ip_cq) override {
+    inner_->finalize_solution(status, n, x, z_L, z_U, m, g, lambda, obj_value, ip_data, ip_cq);
+  }
+  void finalize_metadata(Index n, const StringMetaDataMapType& var_string_md,
+                         const IntegerMetaDataMapType& var_integer_md,
+                         const NumericMetaDataMapType& var_numeric_md, Index m,
+                         const StringMetaDataMapType& con_string_md,
+                         const IntegerMetaDataMapType& con_integer_md,
+                         const NumericMetaDataMapType& con_numeric_md) override {
+    inner_->finalize_metadata(n, var_string_md, var_integer_md, var_numeric_md, m, con_string_md,
+                              con_integer_md, con_numeric_md);
+  }
+  bool intermediate_callback(Ipopt::AlgorithmMode mode, Index iter, Number obj_value,
+                             Number inf_pr, Number inf_du, Number mu, Number d_norm,
+                             Number regularization_size, Number alpha_du, Number alpha_pr,
+                             Index ls_trials, const Ipopt::IpoptData* ip_data,
+                             Ipopt::IpoptCalculatedQuantities* ip_cq) override {
+    return inner_->intermediate_callback(mode, iter, obj_value, inf_pr, inf_du, mu, d_norm,
+                                         regularization_size, alpha_du, alpha_pr, ls_trials,
+                                         ip_data, ip_cq);
+  }
+  Index get_number_of_nonlinear_variables() override {
+    return inner_->get_number_of_nonlinear_variables();
+  }
+  bool get_list_of_nonlinear_variables(Index num_nonlin_vars, Index* pos_nonlin_vars) override {
+    return inner_->get_list_of_nonlinear_variables(num_nonlin_vars, pos_nonlin_vars);
+  }
+
+ private:
+  Ipopt::SmartPtr<Ipopt::TNLP> inner_;
+  bool have_x_ = false, have_z_ = false, have_lambda_ = false;
+  std::vector<double> x_, z_lower_, z_upper_, lambda_;
+};
+
+// Failures that a different linear solver may avoid: a step the linear algebra could not
+// compute, always; the ends a bad step leads to, when the LDL^T gave up during the run. Not the
+// limits (iterations, time), not an infeasible problem, not a bad evaluation or option.
+bool needs_mumps_fallback(Ipopt::ApplicationReturnStatus status, bool ldl_gave_up) {
+  switch (status) {
+    case Ipopt::Error_In_Step_Computation:
+      return true;
+    case Ipopt::Restoration_Failed:
+    case Ipopt::Not_Enough_Degrees_Of_Freedom:
+    case Ipopt::Unrecoverable_Exception:
+    case Ipopt::NonIpopt_Exception_Thrown:
+    case Ipopt::Internal_Error:
+      return ldl_gave_up;
+    default:
+      return false;
+  }
+}
+
+std::atomic<bool> fallback_warned{false};
+
+}  // namespace
+
 Ipopt::ApplicationReturnStatus optimize_with_ldl(Ipopt::IpoptApplication& app,
                                                  const Ipopt::SmartPtr<Ipopt::TNLP>& nlp,
                                                  int n_equalities, int n_inequalities,
                                                  const SolveOptions& options,
                                                  LdlStatistics* statistics) {
+  std::string linear_solver;
+  const bool had_linear_solver = app.Options()->GetStringValue("linear_solver", linear_solver, "");
+  const Ipopt::SmartPtr<Ipopt::TNLP> replay = new StartReplay(nlp);
   // what OptimizeTNLP does, with Ipopt's "custom" linear solver: our LDL^T behind Ipopt's own
   // assembly of the augmented system (StdAugSystemSolver) and triplet-to-CSR conversion
-  Ipopt::SmartPtr<Ipopt::SparseSymLinearSolverInterface> ldl =
+  const Ipopt::SmartPtr<LdlSolver> ldl =
       new LdlSolver(n_equalities, n_inequalities, options, statistics);
-  Ipopt::SmartPtr<Ipopt::SymLinearSolver> linear = new Ipopt::TSymLinearSolver(ldl, nullptr);
+  Ipopt::SmartPtr<Ipopt::SymLinearSolver> linear =
+      new Ipopt::TSymLinearSolver(Ipopt::GetRawPtr(ldl), nullptr);
   Ipopt::SmartPtr<Ipopt::AugSystemSolver> augmented = new Ipopt::StdAugSystemSolver(*linear);
   Ipopt::SmartPtr<Ipopt::AlgorithmBuilder> builder = new Ipopt::AlgorithmBuilder(augmented);
   app.Options()->SetStringValue("linear_solver", "custom");
   Ipopt::SmartPtr<Ipopt::NLP> adapter =
-      new Ipopt::TNLPAdapter(Ipopt::GetRawPtr(nlp), Ipopt::ConstPtr(app.Jnlst()));
-  return app.OptimizeNLP(adapter, builder);
+      new Ipopt::TNLPAdapter(Ipopt::GetRawPtr(replay), Ipopt::ConstPtr(app.Jnlst()));
+  Ipopt::ApplicationReturnStatus status = app.OptimizeNLP(adapter, builder);
+  if (needs_mumps_fallback(status, ldl->gave_up())) {
+    if (!fallback_warned.exchange(true))
+      std::fprintf(stderr,
+                   "morphdrone: warning: the LDL^T linear solver failed (Ipopt status %d); the "
+                   "attempt is rerun with MUMPS from the same start. Trajectory.mumps_fallbacks "
+                   "counts these reruns; this warning is printed once per process.\n",
+                   static_cast<int>(status));
+    if (statistics != nullptr) ++statistics->mumps_fallbacks;
+    app.Options()->SetStringValue("linear_solver", "mumps");
+    status = optimize_with_ipopt_solver(app, replay);
+  }
+  // a later OptimizeTNLP on this app uses the linear solver it had (OptionsList cannot unset)
+  if (!had_linear_solver) {
+    const Ipopt::SmartPtr<const Ipopt::RegisteredOption> option =
+        app.RegOptions()->GetOption("linear_solver");
+    linear_solver = Ipopt::IsValid(option) ? option->DefaultString() : "mumps";
+  }
+  app.Options()->SetStringValue("linear_solver", linear_solver);
+  return status;
 }
 
 }  // namespace morphdrone

@@ -9,12 +9,27 @@
 // denser factor (opt4) in ~7.2 ms against ~13 ms.
 //
 // It does not pivot, so it relies on the block layout Ipopt's StdAugSystemSolver assembles,
-// [x, s, c, d] (primal variables, slacks, equality and inequality multipliers): the multiplier
-// rows get a small negative static regularisation, which makes every pivot of the constraint
-// block nonzero whatever the elimination order; Ipopt's iterative refinement on the
-// unregularised system removes its effect on the step. The inertia comes from the signs of D
-// (Sylvester), so Ipopt's inertia correction works as with MUMPS. A zero pivot is reported as
-// a singular matrix, which Ipopt answers by perturbing the system.
+// [x, s, c, d] (primal variables, slacks, equality and inequality multipliers), in two ways:
+// - the multiplier rows get a small negative static regularisation, which makes every pivot of
+//   the constraint block nonzero whatever the elimination order; Ipopt's iterative refinement on
+//   the unregularised system removes its effect on the step;
+// - a dynamic regularisation (SupernodalLdl::set_pivot_control) catches the pivots that are tiny
+//   relative to their row (|d| <= threshold * the row's largest input magnitude) and replaces
+//   each by a signed delta, - for a multiplier row and + for a primal one: the sign the pivot
+//   has in a quasi-definite matrix. They are counted (LdlStatistics::perturbed_pivots).
+// What the solver reports, so that Ipopt's own inertia correction works as with MUMPS:
+// - the inertia is the count of negative pivots (Sylvester), a wrong count for Ipopt's
+//   SYMSOLVER_WRONG_INERTIA;
+// - SYMSOLVER_SINGULAR when a pivot is null (its remaining row is numerically zero as well: the
+//   matrix is singular) or a primal pivot had to be perturbed (the Hessian block is singular in
+//   this order), and for a non-finite pivot; Ipopt then perturbs the system itself (delta_c on
+//   the multiplier rows, delta_w on the Hessian) and asks again. Perturbed multiplier pivots are
+//   accepted: they are the multiplier block's regularisation, which refinement undoes.
+// IncreaseQuality raises the threshold (1e-14, then 1e-12 up to 1e-6; a perturbed pivot gets
+// max(1e-10, threshold) times its row's magnitude): more pivots are caught, and the factor's
+// entries are bounded by 1 / that. It returns false once the threshold is at its largest (and
+// always for the simplicial factorisation, which has only the static regularisation and reports
+// an exactly zero pivot as singular).
 #pragma once
 
 #include <Eigen/SparseCholesky>
@@ -48,7 +63,12 @@ class LdlSolver final : public Ipopt::SparseSymLinearSolverInterface {
                                      const Ipopt::Index* ja, Ipopt::Index nrhs, double* rhs_vals,
                                      bool check_NegEVals, Ipopt::Index numberOfNegEVals) override;
   Ipopt::Index NumberOfNegEVals() const override { return negative_pivots_; }
-  bool IncreaseQuality() override { return false; }  // no pivoting to tighten
+  bool IncreaseQuality() override;
+  // true once this solver could not help any more: it refused a structure or a matrix (fatal
+  // error) or was asked for more quality at its largest threshold. optimize_with_ldl then
+  // reruns a failed attempt with MUMPS.
+  bool gave_up() const { return gave_up_; }
+  double pivot_threshold() const;  // the dynamic regularisation's current threshold
   bool ProvidesInertia() const override { return true; }
   EMatrixFormat MatrixFormat() const override { return CSR_Format_0_Offset; }
 
@@ -70,6 +90,9 @@ class LdlSolver final : public Ipopt::SparseSymLinearSolverInterface {
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>> ldl_;
   bool factor_ok_ = false;
   int negative_pivots_ = 0;
+  std::vector<signed char> expected_sign_;  // row -> +1 (x, s) or -1 (c, d)
+  int quality_level_ = 0;  // index into the thresholds (ldl_solver.cpp)
+  bool gave_up_ = false;
 };
 
 }  // namespace morphdrone

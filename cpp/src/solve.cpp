@@ -268,7 +268,7 @@ Trajectory Solver::Impl::run(const Trajectory* warm_start) {
     Ipopt::ApplicationReturnStatus status =
         ldl ? optimize_with_ldl(*app, nlp, t.n_equalities(), t.n_constraints() - t.n_equalities(),
                                 options, &linear_statistics)
-            : app->OptimizeTNLP(nlp);
+            : optimize_with_ipopt_solver(*app, nlp);
     result.attempts = attempt + 1;
     result.function_time += nlp->eval_seconds_;
     if (Ipopt::IsValid(app->Statistics())) result.iterations += app->Statistics()->IterationCount();
@@ -314,6 +314,8 @@ Trajectory Solver::Impl::run(const Trajectory* warm_start) {
   }
   result.linear_solver_time = linear_statistics.seconds;
   result.factorizations = linear_statistics.factorizations;
+  result.perturbed_pivots = linear_statistics.perturbed_pivots;
+  result.mumps_fallbacks = linear_statistics.mumps_fallbacks;
   result.status = best.status;
   result.status_text = best.status_text;
   result.success = best.success;

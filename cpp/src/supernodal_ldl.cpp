@@ -198,6 +198,9 @@ bool SupernodalLdl::analyze_ordered(const Eigen::SparseMatrix<double>& lower,
     if (ordered_parent[a] != -1) parent[position_in_post[a]] = position_in_post[ordered_parent[a]];
   permuted_entries(new_index_);
   const Columns upper = upper_columns();
+  entry_row_ = entry_row;
+  entry_col_ = entry_col;
+  expected_sign_.clear();  // the pivot control is in the old order
 
   // Column counts: row i of L is the union of the tree paths from each k with A(i, k) != 0 up
   // to i (its row subtree), O(nnz(L)).
@@ -381,6 +384,45 @@ bool SupernodalLdl::analyze_ordered(const Eigen::SparseMatrix<double>& lower,
   return true;
 }
 
+bool SupernodalLdl::set_pivot_control(const std::vector<signed char>& expected_sign,
+                                      double threshold, double delta) {
+  if (static_cast<int>(expected_sign.size()) != n_ || static_cast<int>(new_index_.size()) != n_ ||
+      !(threshold > 0.0 && threshold <= delta && delta < 1.0))
+    return false;
+  std::vector<signed char> ordered(n_);
+  for (int i = 0; i < n_; ++i) {
+    if (expected_sign[i] != 1 && expected_sign[i] != -1) return false;
+    ordered[new_index_[i]] = expected_sign[i];
+  }
+  expected_sign_ = std::move(ordered);
+  pivot_threshold_ = threshold;
+  pivot_delta_ = delta;
+  return true;
+}
+
+bool SupernodalLdl::accept_pivot(int j, double pivot, const double* below, int count) {
+  if (!std::isfinite(pivot)) return false;
+  if (expected_sign_.empty()) {
+    if (pivot == 0.0) return false;
+  } else {
+    const double r = row_magnitude_[j];
+    if (!(std::abs(pivot) > pivot_threshold_ * r)) {
+      // rare: only now is the column's magnitude worth a pass
+      double c = 0.0;
+      for (int i = 0; i < count; ++i) c = std::max(c, std::abs(below[i]));
+      ++perturbed_pivots_;
+      if (expected_sign_[j] > 0) ++perturbed_positive_pivots_;
+      if (c <= pivot_threshold_ * r) ++null_pivots_;
+      const double magnitude = std::max(r, c) > 0.0 ? pivot_delta_ * std::max(r, c)
+                                                    : pivot_delta_;
+      pivot = expected_sign_[j] * magnitude;
+    }
+  }
+  d_[j] = pivot;
+  if (pivot < 0.0) ++negative_pivots_;
+  return true;
+}
+
 bool SupernodalLdl::factorize(const Eigen::SparseMatrix<double>& lower) {
   factored_ = false;
   if (lower.rows() != n_ || lower.cols() != n_ || lower.nonZeros() != input_nonzeros_ ||
@@ -389,7 +431,20 @@ bool SupernodalLdl::factorize(const Eigen::SparseMatrix<double>& lower) {
   std::fill(blocks_.begin(), blocks_.end(), 0.0);
   const double* values = lower.valuePtr();
   for (Eigen::Index k = 0; k < input_nonzeros_; ++k) blocks_[value_target_[k]] += values[k];
+  if (!expected_sign_.empty()) {
+    row_magnitude_.setZero(n_);
+    for (Eigen::Index k = 0; k < input_nonzeros_; ++k) {
+      const double v = std::abs(values[k]);
+      double& a = row_magnitude_[entry_row_[k]];
+      double& b = row_magnitude_[entry_col_[k]];
+      a = std::max(a, v);
+      b = std::max(b, v);
+    }
+  }
   negative_pivots_ = 0;
+  perturbed_pivots_ = 0;
+  perturbed_positive_pivots_ = 0;
+  null_pivots_ = 0;
   for (int s = 0; s + 1 < static_cast<int>(first_column_.size()); ++s)
     if (!factor_supernode(s)) return false;
   factored_ = true;
@@ -408,10 +463,8 @@ bool SupernodalLdl::factor_narrow_supernode(int s) {
       const double w = d_[first + c] * earlier[j];
       for (int i = j; i < rows; ++i) column[i] -= earlier[i] * w;
     }
-    const double pivot = column[j];
-    if (pivot == 0.0 || !std::isfinite(pivot)) return false;
-    d_[first + j] = pivot;
-    if (pivot < 0.0) ++negative_pivots_;
+    if (!accept_pivot(first + j, column[j], column + j + 1, rows - j - 1)) return false;
+    const double pivot = d_[first + j];
     for (int i = j + 1; i < rows; ++i) column[i] /= pivot;
   }
   if (below == 0) return true;
@@ -450,11 +503,8 @@ bool SupernodalLdl::factor_supernode(int s) {
         block.col(j).segment(j, rows - j).noalias() -=
             block.block(j, p, rows - j, done) * scaled_row;
       }
-      const double pivot = block(j, j);
-      if (pivot == 0.0 || !std::isfinite(pivot)) return false;
-      d_[first + j] = pivot;
-      if (pivot < 0.0) ++negative_pivots_;
-      block.col(j).segment(j + 1, rows - j - 1) /= pivot;
+      if (!accept_pivot(first + j, block(j, j), &block(j, j) + 1, rows - j - 1)) return false;
+      block.col(j).segment(j + 1, rows - j - 1) /= d_[first + j];
     }
     const int rest = columns - p - width;
     if (rest > 0) {

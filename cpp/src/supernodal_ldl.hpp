@@ -1,5 +1,6 @@
 // A supernodal sparse LDL^T without pivoting, for the quasi-definite KKT systems LdlSolver
-// factors (same ordering, same pivots as Eigen's SimplicialLDLT, up to rounding).
+// factors (same ordering, same pivots as Eigen's SimplicialLDLT, up to rounding), with an
+// optional dynamic regularisation of the pivots that come out too small (set_pivot_control).
 //
 // Why: the three-joint designs' factor (opt4: 401k nonzeros, 31.5M flops) is too dense
 // for a column-by-column factorisation; grouping columns with (nearly) the same structure into
@@ -49,8 +50,23 @@ class SupernodalLdl {
   // gives the same factor without computing AMD again. False when `position` is not a
   // permutation of 0..n-1.
   bool analyze(const Eigen::SparseMatrix<double>& lower, const std::vector<int>& position);
-  // New values on the analysed pattern. False on a mismatched matrix or when a pivot is exactly
-  // zero or not finite (the factor is then unusable).
+  // Dynamic regularisation for the next factorisations (the analysis must come first; a new
+  // analysis switches it off). Without pivoting, the elimination order can meet a pivot that is
+  // small only because of the order (a primal row whose Hessian entry is zero, eliminated before
+  // its constraint rows), and dividing by it makes the factor useless. With this set, a pivot d
+  // of row i with |d| <= threshold * r, where r is the largest magnitude of row i in the input
+  // matrix, is replaced by expected_sign[i] * delta * max(r, c), c = the largest magnitude below
+  // it in its column of L before the division (so |L| <= 1 / delta there), and counted in
+  // perturbed_pivots() (and in perturbed_positive_pivots() when expected_sign[i] is +1). When
+  // c <= threshold * r as well, the row of the remaining Schur complement is numerically zero:
+  // the matrix is singular, and the pivot is also counted in null_pivots() (a zero row gets
+  // delta itself, so the factor stays finite). expected_sign (+1 or -1 per row of the input, in
+  // its order) is the pivot sign of the row's block in a quasi-definite matrix. False when the
+  // sizes do not match, a sign is not +-1, or not 0 < threshold <= delta < 1.
+  bool set_pivot_control(const std::vector<signed char>& expected_sign, double threshold,
+                         double delta);
+  // New values on the analysed pattern. False on a mismatched matrix or when a pivot is not
+  // finite, or exactly zero without pivot control (the factor is then unusable).
   bool factorize(const Eigen::SparseMatrix<double>& lower);
   // Overwrites the columns of rhs (rows() rows) with the solutions. False without a factor or on
   // wrong dimensions.
@@ -60,6 +76,11 @@ class SupernodalLdl {
   // the place of each row in the elimination order (AMD's or the given one, postordered)
   const std::vector<int>& position() const { return new_index_; }
   int negative_pivots() const { return negative_pivots_; }
+  // pivots of the last factorisation replaced by the pivot control; among them those expected
+  // positive, and the null ones
+  int perturbed_pivots() const { return perturbed_pivots_; }
+  int perturbed_positive_pivots() const { return perturbed_positive_pivots_; }
+  int null_pivots() const { return null_pivots_; }
   const Eigen::VectorXd& pivots() const { return d_; }  // D, in the elimination order
   int supernodes() const { return static_cast<int>(first_column_.size()) - 1; }
   // nonzeros of L (with its unit diagonal) and the multiply-adds of a column-by-column
@@ -74,6 +95,9 @@ class SupernodalLdl {
   bool analyze_ordered(const Eigen::SparseMatrix<double>& lower, const std::vector<int>& position);
   bool factor_supernode(int s);
   bool factor_narrow_supernode(int s);  // the same in plain loops, for a few columns
+  // the pivot of column j (elimination order), `below` its entries under the diagonal (count
+  // entries): false when it cannot be used, else the (possibly perturbed) pivot in d_[j]
+  bool accept_pivot(int j, double pivot, const double* below, int count);
   void scatter_update(int s, int below);
 
   Relaxation relaxation_;
@@ -86,6 +110,7 @@ class SupernodalLdl {
   std::vector<int> row_index_;          // (its own columns first, then the rows below, sorted)
   std::vector<std::int64_t> block_start_;  // s's dense block (rows x columns, column major)
   std::vector<std::int64_t> value_target_;  // input entry k -> its place in blocks_
+  std::vector<int> entry_row_, entry_col_;  // input entry k's row and column, elimination order
   std::vector<double> blocks_;
   Eigen::VectorXd d_;
   int max_below_rows_ = 0;
@@ -100,6 +125,11 @@ class SupernodalLdl {
   std::vector<int> relative_rows_;  // rows of each group's update inside the target's block
   bool factored_ = false;
   int negative_pivots_ = 0;
+  // pivot control: expected signs and row magnitudes in the elimination order (empty: off)
+  std::vector<signed char> expected_sign_;
+  double pivot_threshold_ = 0.0, pivot_delta_ = 0.0;
+  Eigen::VectorXd row_magnitude_;
+  int perturbed_pivots_ = 0, perturbed_positive_pivots_ = 0, null_pivots_ = 0;
   std::int64_t factor_nonzeros_ = 0, stored_nonzeros_ = 0;
   double factor_multiply_adds_ = 0.0, supernodal_multiply_adds_ = 0.0;
 };

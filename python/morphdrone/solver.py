@@ -208,11 +208,13 @@ _ARRAYS = (
 _SCALARS = (
     "success", "status", "status_text", "iterations", "attempts", "attempt", "solve_time",
     "function_time",
-    "linear_solver_time", "factorizations", "objective",
+    "linear_solver_time", "factorizations", "perturbed_pivots", "mumps_fallbacks", "objective",
     "mission_time", "energy", "propeller_energy", "max_violation",
 )  # fmt: skip
 
-_SCALAR_DEFAULTS = {"linear_solver_time": 0.0, "factorizations": 0}
+_SCALAR_DEFAULTS = {
+    "linear_solver_time": 0.0, "factorizations": 0, "perturbed_pivots": 0, "mumps_fallbacks": 0,
+}  # fmt: skip
 
 
 @dataclass
@@ -231,6 +233,8 @@ class Trajectory:
     function_time: float
     linear_solver_time: float  # in our LDL^T (0 with Ipopt's own linear solvers)
     factorizations: int  # of the KKT matrix by our LDL^T, inertia corrections included
+    perturbed_pivots: int  # pivots our LDL^T's dynamic regularisation replaced, all factorisations
+    mumps_fallbacks: int  # attempts rerun with MUMPS after our LDL^T failed on them
     objective: float
     mission_time: float
     energy: float
@@ -291,6 +295,8 @@ class Trajectory:
             "objective": float(self.objective),
             "max_violation": float(self.max_violation),
             **({"diagnosis": self.diagnosis} if self.diagnosis else {}),
+            # a degraded solve says so: our LDL^T failed and MUMPS redid an attempt
+            **({"mumps_fallbacks": int(self.mumps_fallbacks)} if self.mumps_fallbacks else {}),
         }
 
     def save(self, path: str | Path) -> Path:

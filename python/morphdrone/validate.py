@@ -192,6 +192,7 @@ def _evaluate_here(design: Any, scenario: Any, options: ValidateOptions) -> dict
         "propeller_energy": traj.propeller_energy,
         "objective": traj.objective,
         "attempts": traj.attempts,
+        "mumps_fallbacks": traj.mumps_fallbacks,
     }
     if traj.diagnosis:
         res["diagnosis"] = traj.diagnosis

@@ -260,3 +260,130 @@ TEST(SupernodalLdl, GivenOrderingMustBeAPermutation) {
   EXPECT_FALSE(ldl.analyze(lower, out_of_range));
   EXPECT_FALSE(ldl.analyze(lower, std::vector<int>(39, 0)));
 }
+
+namespace {
+
+// +1 on the first n rows, -1 on the next m: the pivot signs of a quasi-definite [n, m] matrix
+std::vector<signed char> block_signs(int n, int m) {
+  std::vector<signed char> sign(n + m, 1);
+  std::fill(sign.begin() + n, sign.end(), -1);
+  return sign;
+}
+
+// [0, A^T; A, 0] with A = I + sparse: nonsingular, n positive and n negative eigenvalues, and a
+// zero pivot first whenever a row of either block is eliminated before its neighbours
+Sparse saddle_point(int n, std::mt19937& rng) {
+  Sparse a = random_sparse(n, n, 0.1, rng);
+  for (int i = 0; i < n; ++i) a.coeffRef(i, i) += 2.0;
+  std::vector<Eigen::Triplet<double>> t;
+  for (int c = 0; c < a.outerSize(); ++c)
+    for (Sparse::InnerIterator it(a, c); it; ++it) {
+      t.emplace_back(n + it.row(), it.col(), it.value());
+      t.emplace_back(it.col(), n + it.row(), it.value());
+    }
+  for (int i = 0; i < 2 * n; ++i) t.emplace_back(i, i, 0.0);  // stored zeros, as Ipopt gives
+  Sparse k(2 * n, 2 * n);
+  k.setFromTriplets(t.begin(), t.end());
+  return k;
+}
+
+// x after `steps` corrections x += K^-1 (b - A x) with the (perturbed) factor; its relative
+// residual
+double refine(const SupernodalLdl& ldl, const Sparse& full, const Eigen::VectorXd& b,
+              Eigen::VectorXd& x, int steps) {
+  for (int i = 0; i < steps; ++i) {
+    Eigen::VectorXd r = b - full * x;
+    ldl.solve(r);
+    x += r;
+  }
+  return (full * x - b).norm() / b.norm();
+}
+
+}  // namespace
+
+TEST(SupernodalLdl, PivotControlLeavesAQuasiDefiniteFactorAlone) {
+  // the normal path: no pivot is tiny, so the factor is bit for bit the uncontrolled one
+  std::mt19937 rng(10);
+  const Sparse lower = lower_of(quasi_definite(300, 120, 0.02, 1e-8, rng));
+  SupernodalLdl plain, controlled;
+  ASSERT_TRUE(plain.analyze(lower));
+  ASSERT_TRUE(controlled.analyze(lower));
+  ASSERT_TRUE(controlled.set_pivot_control(block_signs(300, 120), 1e-14, 1e-10));
+  ASSERT_TRUE(plain.factorize(lower));
+  ASSERT_TRUE(controlled.factorize(lower));
+  EXPECT_EQ(controlled.perturbed_pivots(), 0);
+  EXPECT_EQ(controlled.null_pivots(), 0);
+  EXPECT_EQ(controlled.pivots(), plain.pivots());
+  EXPECT_EQ(controlled.negative_pivots(), 120);
+}
+
+TEST(SupernodalLdl, PivotControlGivesOrderDependentZeroPivotsTheirBlockSign) {
+  std::mt19937 rng(11);
+  const int n = 40;
+  const Sparse full = saddle_point(n, rng);
+  const Sparse lower = lower_of(full);
+  std::vector<int> natural(2 * n);  // primal rows first: the first pivot is exactly zero
+  for (int i = 0; i < 2 * n; ++i) natural[i] = i;
+  for (const bool amd : {false, true}) {
+    SupernodalLdl ldl;
+    ASSERT_TRUE(amd ? ldl.analyze(lower) : ldl.analyze(lower, natural));
+    EXPECT_FALSE(ldl.factorize(lower));  // without control: unusable
+    ASSERT_TRUE(ldl.set_pivot_control(block_signs(n, n), 1e-14, 1e-8));
+    ASSERT_TRUE(ldl.factorize(lower));
+    EXPECT_GT(ldl.perturbed_pivots(), 0);
+    EXPECT_LE(ldl.perturbed_positive_pivots(), ldl.perturbed_pivots());
+    EXPECT_TRUE(ldl.pivots().allFinite());
+    EXPECT_EQ(ldl.null_pivots(), 0);  // the matrix is not singular
+    EXPECT_EQ(ldl.negative_pivots(), n);  // its inertia (n, n, 0)
+    // the perturbed factor is a preconditioner good enough for refinement to converge
+    const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(2 * n, -1.0, 1.0);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(2 * n);
+    EXPECT_LT(refine(ldl, full, b, x, 5), 1e-12) << (amd ? "AMD" : "natural order");
+  }
+}
+
+TEST(SupernodalLdl, PivotControlCountsNullPivotsOfASingularMatrix) {
+  // H = [1 1; 1 1] (singular) beside a well-posed block: the second of the pair leaves an exact
+  // zero pivot with nothing below it, a null pivot
+  std::mt19937 rng(12);
+  Eigen::MatrixXd dense = Eigen::MatrixXd(quasi_definite(20, 6, 0.2, 1e-8, rng));
+  Eigen::MatrixXd k = Eigen::MatrixXd::Zero(28, 28);
+  k.topLeftCorner(26, 26) = dense;
+  k.bottomRightCorner(2, 2) << 1e6, 1e6, 1e6, 1e6;  // magnitudes far from the rest
+  std::vector<signed char> sign = block_signs(20, 6);
+  sign.push_back(1);
+  sign.push_back(1);
+  const Sparse lower = lower_of(k.sparseView());
+  SupernodalLdl ldl;
+  ASSERT_TRUE(ldl.analyze(lower));
+  ASSERT_TRUE(ldl.set_pivot_control(sign, 1e-14, 1e-10));
+  ASSERT_TRUE(ldl.factorize(lower));
+  EXPECT_EQ(ldl.null_pivots(), 1);
+  EXPECT_EQ(ldl.perturbed_pivots(), 1);
+  EXPECT_EQ(ldl.perturbed_positive_pivots(), 1);
+  EXPECT_TRUE(ldl.pivots().allFinite());
+}
+
+TEST(SupernodalLdl, PivotControlArguments) {
+  std::mt19937 rng(13);
+  const Sparse lower = lower_of(quasi_definite(10, 4, 0.3, 1e-8, rng));
+  SupernodalLdl ldl;
+  EXPECT_FALSE(ldl.set_pivot_control(block_signs(10, 4), 1e-14, 1e-10));  // no analysis yet
+  ASSERT_TRUE(ldl.analyze(lower));
+  EXPECT_FALSE(ldl.set_pivot_control(block_signs(10, 3), 1e-14, 1e-10));  // size
+  std::vector<signed char> zero_sign = block_signs(10, 4);
+  zero_sign[2] = 0;
+  EXPECT_FALSE(ldl.set_pivot_control(zero_sign, 1e-14, 1e-10));
+  EXPECT_FALSE(ldl.set_pivot_control(block_signs(10, 4), 0.0, 1e-10));
+  EXPECT_FALSE(ldl.set_pivot_control(block_signs(10, 4), 1e-8, 1e-10));  // delta < threshold
+  EXPECT_FALSE(ldl.set_pivot_control(block_signs(10, 4), 1e-6, 1.0));
+  EXPECT_TRUE(ldl.set_pivot_control(block_signs(10, 4), 1e-6, 1e-6));
+  // a new analysis may be another order: the control is off until set again
+  const Sparse saddle = lower_of(saddle_point(6, rng));
+  SupernodalLdl again;
+  ASSERT_TRUE(again.analyze(saddle));
+  ASSERT_TRUE(again.set_pivot_control(block_signs(6, 6), 1e-14, 1e-10));
+  EXPECT_TRUE(again.factorize(saddle));
+  ASSERT_TRUE(again.analyze(saddle));
+  EXPECT_FALSE(again.factorize(saddle));  // its zero pivot, uncontrolled
+}

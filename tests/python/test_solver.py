@@ -70,15 +70,14 @@ def test_trajectory_file_round_trip(solved, tmp_path):
     back = Trajectory.load(path)
     assert back.summary() == tr.summary()
     np.testing.assert_array_equal(back.variables, tr.variables)
-    assert (back.factorizations, back.linear_solver_time) == (
-        tr.factorizations,
-        tr.linear_solver_time,
-    )
+    linear = ("factorizations", "linear_solver_time", "perturbed_pivots", "mumps_fallbacks")
+    assert [getattr(back, n) for n in linear] == [getattr(tr, n) for n in linear]
     # files written before the linear solver's figures were kept still load
     with np.load(path) as f:
-        older = {k: f[k] for k in f.files if k not in ("factorizations", "linear_solver_time")}
+        older = {k: f[k] for k in f.files if k not in linear}
     np.savez_compressed(tmp_path / "older.npz", **older)
-    assert Trajectory.load(tmp_path / "older.npz").factorizations == 0
+    old = Trajectory.load(tmp_path / "older.npz")
+    assert (old.factorizations, old.perturbed_pivots, old.mumps_fallbacks) == (0, 0, 0)
     (tmp_path / "bad.npz").write_bytes(b"not a trajectory")
     with pytest.raises((ValueError, OSError)):
         Trajectory.load(tmp_path / "bad.npz")
@@ -353,8 +352,10 @@ def test_linear_solvers_agree(solved, linear_solver):
     if linear_solver == "ldl":
         assert tr.factorizations >= tr.iterations
         assert 0.0 < tr.linear_solver_time < tr.solve_time - tr.function_time
+        assert tr.mumps_fallbacks == 0  # this mission needs no rerun with MUMPS
     else:
         assert tr.factorizations == 0 and tr.linear_solver_time == 0.0
+        assert tr.perturbed_pivots == 0 and tr.mumps_fallbacks == 0
 
 
 def test_default_linear_solver_is_ours_when_built():

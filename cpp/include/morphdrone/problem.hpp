@@ -143,6 +143,11 @@ struct Trajectory {
   // of which in our LDL^T: analysis, factorisations and solves [s] (0 with Ipopt's own solvers)
   double linear_solver_time = 0.0;
   int factorizations = 0;  // of the KKT matrix by our LDL^T, inertia corrections included
+  // pivots our LDL^T's dynamic regularisation replaced, summed over its factorisations
+  int perturbed_pivots = 0;
+  // attempts rerun with MUMPS after our LDL^T failed on them (numerical trouble, see
+  // docs/optimiser.md); 0 with Ipopt's own linear solvers
+  int mumps_fallbacks = 0;
   double objective = 0.0;
   double mission_time = 0.0;
   double energy = 0.0;  // propeller + joints [J]

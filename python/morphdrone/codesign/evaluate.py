@@ -80,6 +80,7 @@ def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]
             except (OSError, ValueError, KeyError) as exc:  # missing or partial file: cold
                 warm_note = f"warm start unreadable: {exc}"
     traj, attempts, cold_after_warm = None, [], False
+    warm_fallbacks = 0
     if warm is not None and own:
         # The same design through a neighbouring mission, with the whole budget and no cold
         # solve after a failure (that would cost more than the start saves). On 260 missions of
@@ -96,6 +97,7 @@ def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]
         traj = solve(candidate.design, scenario, warm_opts, warm_start=warm)
         attempts.append(f"warm: {traj.status_text}")
         if not traj.success:
+            warm_fallbacks = traj.mumps_fallbacks
             traj, cold_after_warm = None, True
     if traj is None:
         traj = solve(candidate.design, scenario, opts)
@@ -112,6 +114,8 @@ def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]
         "warm_start_from": candidate.warm_start_from if warm is not None else None,
         "cold_after_warm": cold_after_warm,
         "attempts": attempts,
+        # runs our LDL^T failed and MUMPS redid, the failed warm solve's included
+        "mumps_fallbacks": int(traj.mumps_fallbacks) + warm_fallbacks,
     }
     if warm_note:
         out["warm_start_note"] = warm_note
