@@ -528,7 +528,7 @@ class Hs071 : public Ipopt::TNLP {
 
 Ipopt::SmartPtr<Ipopt::IpoptApplication> quiet_app() {
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-  app->Options()->SetIntegerValue("print_level", std::getenv("DBGP") ? 5 : 0);
+  app->Options()->SetIntegerValue("print_level", 0);
   app->Options()->SetStringValue("sb", "yes");
   EXPECT_EQ(app->Initialize(), Ipopt::Solve_Succeeded);
   return app;
