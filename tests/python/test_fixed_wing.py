@@ -328,7 +328,7 @@ def test_bix3_flies_the_slalom(bix3):
 
     traj = solve(bix3, "slalom:v=10,pitch=0", SolveOptions())
     assert traj.success, traj.status_text
-    # docs/fixed_wing.md: 6.45 s, 298 J with the shipped model (the published table: 332 J)
+    # docs/fixed_wing.md: 6.47 s, 291.5 J with the shipped model (the published table: 284 J)
     assert 5.0 < traj.mission_time < 7.5
     assert 200.0 < traj.energy < 420.0
     lim = np.radians(bix3.deflection_limit_deg)
