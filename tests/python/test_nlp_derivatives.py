@@ -21,12 +21,10 @@ the differences find must lie in the structure.
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
 from morphdrone import _core
-from morphdrone.design import Design, load_builtin
+from morphdrone.design import Design
 from morphdrone.model import Model
 from morphdrone.scenarios import (
     Checkpoint,
@@ -38,23 +36,14 @@ from morphdrone.scenarios import (
     Target,
 )
 from morphdrone.solver import SolveOptions, core_scenario, limits_of, model_environment
+from variant_examples import KEYS, design_of
 
 # a shipped example of each variant (the morphing ones with their shipped aerodynamic models)
-EXAMPLES = {"n1": "twist", "n2": "sweep_twist", "n3": "dihedral_sweep_twist", "fw": "bix3"}
 STEP = 1e-5  # of the differences, relative to |x_i|: near the cube root of the machine epsilon
 # The error bound of an entry: ATOL of the largest entry of its row, plus RTOL of itself. At STEP,
 # the differences' own errors reach 1e-10 (gradient), 5e-8 (Jacobian) and 3e-6 (Hessian, from
 # differences of gradients) of the row's largest entry on these missions.
 ATOL, ATOL_HESSIAN, RTOL = 1e-6, 3e-5, 1e-5
-
-
-def example(key: str):
-    if key == "n0":
-        # the twist example's wing without its joint (as in test_variants): a rigid wing that trims
-        twist = load_builtin("twist")
-        wing = dataclasses.replace(twist.wing, x=-0.37, pitch=-4.0)
-        return dataclasses.replace(twist, joints=(), wing=wing, name="rigid_twist_wing")
-    return load_builtin(EXAMPLES[key])
 
 
 def mission() -> Scenario:
@@ -197,12 +186,9 @@ def check_derivatives(design, seed: int) -> None:
     assert not missing.any(), f"Hessian entries outside the structure: {np.argwhere(missing)[:5]}"
 
 
-KEYS = ("n0", "n1", "n2", "n3", "fw")
-
-
 @pytest.mark.parametrize("key", KEYS)
 def test_nlp_derivatives_match_finite_differences(key):
-    check_derivatives(example(key), seed=KEYS.index(key))
+    check_derivatives(design_of(key), seed=KEYS.index(key))
 
 
 def test_nlp_derivatives_of_opt1(reference_dir):
@@ -213,7 +199,7 @@ def test_nlp_derivatives_of_opt1(reference_dir):
 
 
 def test_transcription_refuses_points_of_the_wrong_size():
-    t = transcription(example("n1"), mission())
+    t = transcription(design_of("n1"), mission())
     with pytest.raises(ValueError, match=f"x must have n_variables = {t.n_variables} entries"):
         t.objective(np.zeros(3))
     with pytest.raises(ValueError, match=f"lambda must have n_constraints = {t.n_constraints}"):

@@ -4,30 +4,14 @@ model has its joints, and it flies a short straight mission."""
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
-from morphdrone.design import load_builtin
 from morphdrone.model import VARIANTS, Environment, Model, as_description, get_variant, variant_of
 from morphdrone.model.description import ModelDescription
 from morphdrone.model.fixed_wing import FixedWingDescription
 from morphdrone.scenarios import Checkpoint, InitialState, Scenario, Target
 from morphdrone.solver import SolveOptions, solve
-
-KEYS = ("n0", "n1", "n2", "n3", "fw")
-# a shipped example of each variant
-EXAMPLES = {"n1": "twist", "n2": "sweep_twist", "n3": "dihedral_sweep_twist", "fw": "bix3"}
-
-
-def design_of(key: str):
-    if key == "n0":
-        # the shipped rigid_wing trims nowhere (morphdrone trim rigid_wing); the twist example's
-        # wing without its joint, moved aft and at 4 deg incidence, flies level near 12 m/s
-        twist = load_builtin("twist")
-        wing = dataclasses.replace(twist.wing, x=-0.37, pitch=-4.0)
-        return dataclasses.replace(twist, joints=(), wing=wing, name="rigid_twist_wing")
-    return load_builtin(EXAMPLES[key])
+from variant_examples import KEYS, design_of
 
 
 def test_registry_holds_every_generated_variant():
