@@ -120,6 +120,8 @@ def main(argv: list[str] | None = None) -> int:
             "solves_per_minute_median": _median([f["solves_per_minute"] or 0.0 for f in runs]),
             "solves_per_minute": [f["solves_per_minute"] for f in runs],
             "success_rate": [f["success_rate"] for f in runs],
+            "mumps_fallback_solves": [f["mumps_fallback_solves"] for f in runs],
+            "solved": [f["solved"] for f in runs],
             "median_iterations": [f["median_iterations"] for f in runs],
             "median_solve_time_s": [f["median_solve_time_s"] for f in runs],
             "unfinished": sum(len(f["unfinished"]) for f in runs),
@@ -137,8 +139,11 @@ def main(argv: list[str] | None = None) -> int:
     for arm in arms:
         a = summary[arm]
         rates = ", ".join(f"{x:.1%}" for x in a["success_rate"] if x is not None)
+        pairs = zip(a["mumps_fallback_solves"], a["solved"], strict=True)
+        fallbacks = ", ".join(f"{m}/{n}" for m, n in pairs)
         print(f"  {arm:10s} {a['solves_per_minute_median']:7.2f} solves/min (median of "
-              f"{a['solves_per_minute']}), solved {rates}")  # fmt: skip
+              f"{a['solves_per_minute']}), solved {rates}, MUMPS fallback in {fallbacks} "
+              "solves")  # fmt: skip
     print(f"  persistent / rebuild  {summary['persistent_over_rebuild']:.3f}")
     return 0
 
@@ -191,6 +196,8 @@ def _run(args: argparse.Namespace, design, names: list[str], scenarios: list, so
         "median_iterations": _median([r["iterations"] for r in rows if r["iterations"]]),
         "median_energy_per_d_J_per_m": _median(ds.energy_per_d),
         "median_time_per_d_s_per_m": _median(ds.time_per_d),
+        # solves where at least one attempt was rerun with MUMPS after our LDL^T failed on it
+        "mumps_fallback_solves": sum(bool(r["extra"].get("mumps_fallbacks")) for r in rows),
         "statuses": dict(Counter(str(r["status"]) for r in rows).most_common()),
         "failed_with_time_steps_at_bound": sum(
             "time steps at their upper bound" in str(r["extra"].get("diagnosis", ""))
@@ -222,6 +229,7 @@ def _print(args: argparse.Namespace, figures: dict) -> int:
     print(f"  median iterations    {figures['median_iterations']:8.0f}")
     print(f"  median energy / d    {figures['median_energy_per_d_J_per_m']:8.3f} J/m (successes)")
     print(f"  median time / d      {figures['median_time_per_d_s_per_m']:8.4f} s/m (successes)")
+    print(f"  MUMPS fallback       {figures['mumps_fallback_solves']} of {n} solves")
     print(
         "  statuses             " + ", ".join(f"{k}: {n}" for k, n in figures["statuses"].items())
     )
