@@ -642,6 +642,32 @@ def _trim(args) -> int:
     return EXIT_OK if env.feasible else EXIT_FAILED
 
 
+def _sensitivity(args) -> int:
+    from .scenarios import codesign_scenarios, load_scenario
+    from .sensitivity import PARAMETERS, design_sensitivities
+    from .solver import solve
+
+    design = _checked_design(args.design, args)
+    scenarios = ([load_scenario(n) for n in args.scenarios] if args.scenarios
+                 else codesign_scenarios())  # fmt: skip
+    options = solve_options(args)
+    warn_aero_off(design)
+    trajectories = [solve(design, s, options) for s in scenarios]
+    failed = [f"{s.name} ({t.status_text})" for s, t in zip(scenarios, trajectories, strict=True)
+              if not t.success]  # fmt: skip
+    if failed:
+        log(f"sensitivity: {len(failed)} of {len(scenarios)} solves failed, so {design.name} has "
+            f"no optimum to differentiate there: {', '.join(failed)}")  # fmt: skip
+        return EXIT_FAILED
+    result = design_sensitivities(design, scenarios, options, args.parameters or tuple(PARAMETERS),
+                                  trajectories=trajectories)  # fmt: skip
+    print(f"{design.name}: objective (psi * time + energy, the mean over "
+          f"{len(scenarios)} scenarios) {result.objective:.4g}")  # fmt: skip
+    print(f"scenarios: {', '.join(result.scenarios)}")
+    print(result.table())
+    return EXIT_OK
+
+
 def _export_model(args) -> int:
     from .model.export import export_model
 
@@ -714,6 +740,23 @@ def build_parser() -> argparse.ArgumentParser:
     )
     add_aero_flags(trim)
     trim.set_defaults(func=_trim)
+
+    sen = sub.add_parser("sensitivity", formatter_class=HelpFormatter, epilog=_EPILOG,
+                         help="how a design's optimal objective changes with its wing's chord, "
+                              "position and orientation (one solve per scenario)",
+                         description="The derivative of the optimal objective (psi * time + "
+                         "energy) with respect to each continuous wing parameter, at the "
+                         "optimum each scenario's solve finds (docs/sensitivity.md).")  # fmt: skip
+    sen.add_argument("design", help="design YAML, a published-family URDF, or a shipped example")
+    sen.add_argument("--scenarios", nargs="+", metavar="NAME",
+                     help="scenario names or YAML files (default: the five co-design "
+                          "slaloms)")  # fmt: skip
+    sen.add_argument("--parameters", nargs="+", metavar="NAME",
+                     help="wing parameters among chord, x, z, roll, pitch, yaw "
+                          "(default: all six)")  # fmt: skip
+    add_solver_flags(sen)
+    add_aero_flags(sen)
+    sen.set_defaults(func=_sensitivity)
 
     exp = sub.add_parser("export-model", help="write a design's model file for the C++ API",
                          formatter_class=HelpFormatter, epilog=_EPILOG)  # fmt: skip
