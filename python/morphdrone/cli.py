@@ -240,11 +240,11 @@ def warn_aero_off(design) -> None:
 
 # ---- output folders: the same rules on every command -----------------------------------------
 
-FOLDER_COMMANDS = ("fly", "validate", "codesign")
+FOLDER_COMMANDS = ("fly", "validate", "codesign", "refine")
 
 
 def folder_kind(out: Path) -> str | None:
-    """What `out` holds: None (missing or empty), "fly", "validate", "codesign", or "other"."""
+    """What `out` holds: None (missing or empty), one of FOLDER_COMMANDS, or "other"."""
     if not out.exists():
         return None
     if not out.is_dir():
@@ -253,6 +253,8 @@ def folder_kind(out: Path) -> str | None:
         return None
     if (out / "run.yaml").is_file():
         return "codesign"
+    if (out / "refine.json").is_file() or (out / "refined.yaml").is_file():
+        return "refine"
     if (out / "results.sqlite").is_file():
         return "validate"
     if (
@@ -668,6 +670,52 @@ def _sensitivity(args) -> int:
     return EXIT_OK
 
 
+def _refine(args) -> int:
+    from .refine import RefineStep, refine_design
+    from .scenarios import codesign_scenarios, load_scenario
+    from .sensitivity import PARAMETERS
+
+    design = _checked_design(args.design, args)
+    scenarios = ([load_scenario(n) for n in args.scenarios] if args.scenarios
+                 else codesign_scenarios())  # fmt: skip
+    options = solve_options(args)
+    parameters = args.parameters or list(PARAMETERS)
+    if args.steps < 1:
+        raise ValueError(f"--steps must be at least 1, got {args.steps}")
+    inputs = json.loads(json.dumps({
+        "design_id": design.design_id(), "scenario_ids": [s.scenario_id() for s in scenarios],
+        "options": options.to_dict(), "parameters": parameters, "steps": args.steps,
+    }, default=str))  # fmt: skip
+    out = Path(args.out) if args.out else Path("results/refine") / _slug(design.name)
+
+    def mismatch(folder: Path) -> str | None:
+        try:
+            old = json.loads((folder / "refine.json").read_text()).get("inputs")
+        except (OSError, ValueError, AttributeError):
+            return "no readable refine.json: an interrupted refinement"
+        return None if old == inputs else "other inputs (design, scenarios, options or steps)"
+
+    if prepare_output(out, "refine", resume=args.resume, overwrite=args.overwrite,
+                      mismatch=mismatch):  # fmt: skip
+        summary = json.loads((out / "refine.json").read_text())
+        print(summary["report"])
+        return EXIT_OK
+    warn_aero_off(design)
+
+    def show(step: RefineStep) -> None:
+        values = ", ".join(f"{k} {v:.4g}" for k, v in step.parameters.items())
+        log(f"refine: step {step.iteration}, objective {step.objective:.4f} ({values})")
+
+    result = refine_design(design, scenarios, options, parameters, max_iterations=args.steps,
+                           progress=None if args.no_progress else show)  # fmt: skip
+    written = result.write(out)
+    report = result.report() + "\n" + f"refined design: {written['yaml']}, {written['urdf']}"
+    summary = {"inputs": inputs, **result.summary(), "report": report}
+    (out / "refine.json").write_text(json.dumps(summary, indent=2, default=str))  # last
+    print(report)
+    return EXIT_OK
+
+
 def _export_model(args) -> int:
     from .model.export import export_model
 
@@ -746,7 +794,7 @@ def build_parser() -> argparse.ArgumentParser:
                               "position and orientation (one solve per scenario)",
                          description="The derivative of the optimal objective (psi * time + "
                          "energy) with respect to each continuous wing parameter, at the "
-                         "optimum each scenario's solve finds (docs/sensitivity.md).")  # fmt: skip
+                         "optimum each scenario's solve finds (docs/refine.md).")  # fmt: skip
     sen.add_argument("design", help="design YAML, a published-family URDF, or a shipped example")
     sen.add_argument("--scenarios", nargs="+", metavar="NAME",
                      help="scenario names or YAML files (default: the five co-design "
@@ -757,6 +805,28 @@ def build_parser() -> argparse.ArgumentParser:
     add_solver_flags(sen)
     add_aero_flags(sen)
     sen.set_defaults(func=_sensitivity)
+
+    ref = sub.add_parser("refine", formatter_class=HelpFormatter, epilog=_EPILOG,
+                         help="refine a design's wing chord, position and orientation by "
+                              "gradient over several scenarios",
+                         description="Move a design's continuous wing parameters off the "
+                         "paper's grid, within their ranges, to lower the mean objective over "
+                         "the scenarios; writes the refined design (YAML, URDF), its "
+                         "trajectories and refine.json (docs/refine.md).")  # fmt: skip
+    ref.add_argument("design", help="design YAML, a published-family URDF, or a shipped example")
+    ref.add_argument("--scenarios", nargs="+", metavar="NAME",
+                     help="scenario names or YAML files (default: the five co-design "
+                          "slaloms)")  # fmt: skip
+    ref.add_argument("--parameters", nargs="+", metavar="NAME",
+                     help="wing parameters among chord, x, z, roll, pitch, yaw "
+                          "(default: all six)")  # fmt: skip
+    ref.add_argument("--steps", type=int, default=20, help="design steps at most")
+    ref.add_argument("--out", metavar="DIR", help="run folder (default: results/refine/<design>)")
+    ref.add_argument("--no-progress", action="store_true", help="no line per step on stderr")
+    add_folder_flags(ref)
+    add_solver_flags(ref)
+    add_aero_flags(ref)
+    ref.set_defaults(func=_refine)
 
     exp = sub.add_parser("export-model", help="write a design's model file for the C++ API",
                          formatter_class=HelpFormatter, epilog=_EPILOG)  # fmt: skip

@@ -17,7 +17,7 @@ It is a local figure: it tells how the optimum found moves, not whether another 
 is better. Solved again after a change, a mission may land in another optimum: on the twist
 example's slalom, re-solves warm-started from the optimum at chord +-0.25 mm give a difference
 quotient of 341.6 per m, as this derivative does, while at +-1 mm the one-sided quotients range
-from 350 to 550 per m (docs/sensitivity.md).
+from 350 to 550 per m (docs/refine.md).
 
     from morphdrone.sensitivity import design_sensitivities
     result = design_sensitivities(design, ["slalom:v=10,pitch=0"])
@@ -84,7 +84,9 @@ class SensitivityResult:
         return "\n".join(lines)
 
 
-def _check(design: Any, parameters: Sequence[str]) -> None:
+def check_parameters(design: Any, parameters: Sequence[str]) -> None:
+    """Raises ValueError unless `design` is of the morphing family and every name in
+    `parameters` is one of PARAMETERS."""
     from .design import Design
 
     if not isinstance(design, Design):
@@ -144,7 +146,7 @@ def design_sensitivities(
         solve,
     )
 
-    _check(design, list(parameters))
+    check_parameters(design, list(parameters))
     options = options or SolveOptions()
     options.validate()
     scenarios = [load_scenario(s) if isinstance(s, str) else s for s in scenarios]
