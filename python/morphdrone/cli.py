@@ -286,7 +286,7 @@ def prepare_output(
         if kind not in FOLDER_COMMANDS:
             raise ValueError(
                 f"--overwrite {out}: it holds files morphdrone did not write (it is not a fly, "
-                f"validate or codesign folder); remove them yourself or choose another --out"
+                f"validate, codesign or refine folder); remove them or choose another --out"
             )
         shutil.rmtree(out)
         out.mkdir(parents=True)
