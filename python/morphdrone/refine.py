@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import dataclasses
 import re
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -59,6 +60,10 @@ class RefineResult:
     original_check: list[Any] = field(repr=False)
     refined_check: list[Any] = field(repr=False)
     refined_path: list[Any] = field(repr=False)  # the refinement's own last trajectories
+    # where the wall time went [s]: the checks (both designs from the guess), the path's
+    # warm-started solves, the sensitivities; and how many designs the path flew
+    timing: dict[str, float] = field(default_factory=dict)
+    designs_flown: int = 0
 
     @property
     def original_objective(self) -> float:
@@ -131,6 +136,9 @@ class RefineResult:
             f"check: the ordinary solves of the refined design agree with the refinement's "
             f"path to {100 * worst:.2f} % (objective, the worst scenario)",
             grid,
+            f"time: {sum(self.timing.values()):.1f} s ("
+            + ", ".join(f"{k} {v:.1f} s" for k, v in self.timing.items())
+            + f"); {self.designs_flown} designs flown on the path",
         ])  # fmt: skip
 
     def summary(self) -> dict[str, Any]:
@@ -164,6 +172,8 @@ class RefineResult:
                 )
             ],  # fmt: skip
             "history": [dataclasses.asdict(s) for s in self.history],
+            "timing_s": dict(self.timing),
+            "designs_flown": self.designs_flown,
         }
 
     def write(self, out: str | Path) -> dict[str, Path]:
@@ -214,7 +224,11 @@ def refine_design(
     lo = np.array([RANGES[n].lo for n in names])
     width = np.array([RANGES[n].hi - RANGES[n].lo for n in names])
 
+    clock = time.perf_counter
+    timing = {"checks": 0.0, "path solves": 0.0, "sensitivities": 0.0}
+    t0 = clock()
     original_check = [solve(design, s, options) for s in scenarios]
+    timing["checks"] += clock() - t0
     failed = [f"{s.name} ({t.status_text})"
               for s, t in zip(scenarios, original_check, strict=True) if not t.success]  # fmt: skip
     if failed:
@@ -223,7 +237,9 @@ def refine_design(
 
     def gradient(d: Any, trajectories: list[Any]) -> np.ndarray:
         """d objective / d u, u the parameters scaled to their ranges."""
+        t0 = clock()
         s = design_sensitivities(d, scenarios, options, names, trajectories=trajectories)
+        timing["sensitivities"] += clock() - t0
         return np.array([x.derivative for x in s.sensitivities]) * width
 
     def objective(trajectories: list[Any]) -> float:
@@ -240,7 +256,8 @@ def refine_design(
     if progress:
         progress(history[-1])
     alpha = 0.02 / max(float(np.abs(g).max()), 1e-12)  # first trial: 2 % of a range
-    stop = f"the step limit ({max_iterations})"
+    stop = "the step limit"
+    designs_flown = 0
     for k in range(1, max_iterations + 1):
         trials, accepted = 0, False
         for _ in range(10):
@@ -251,8 +268,11 @@ def refine_design(
                 break
             trials += 1
             d = _with(design, names, lo + trial * width)
+            t0 = clock()
             flown = [solve(d, s, options, warm_start=t)
                      for s, t in zip(scenarios, path, strict=True)]  # fmt: skip
+            timing["path solves"] += clock() - t0
+            designs_flown += 1
             if all(t.success for t in flown) and objective(flown) <= J + 1e-4 * float(g @ step):
                 u, current, path = trial, d, flown
                 J_old, J = J, objective(flown)
@@ -272,8 +292,11 @@ def refine_design(
             stop = "converged: the objective stopped falling"
             break
     refined = dataclasses.replace(current, name=f"{design.name}_refined")
+    t0 = clock()
     refined_check = [solve(refined, s, options) for s in scenarios]
+    timing["checks"] += clock() - t0
     return RefineResult(original=design, refined=refined, parameters=names,
                         scenarios=[s.name for s in scenarios], history=history,
                         stop_reason=stop, original_check=original_check,
-                        refined_check=refined_check, refined_path=path)  # fmt: skip
+                        refined_check=refined_check, refined_path=path, timing=timing,
+                        designs_flown=designs_flown)  # fmt: skip
