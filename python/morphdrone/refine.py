@@ -264,7 +264,7 @@ def refine_design(
             trial = np.clip(u - alpha * g, 0.0, 1.0)
             step = trial - u
             if np.abs(step).max() < 1e-5:
-                stop = "converged: the projected gradient vanishes"
+                stop = "converged: a step no longer moves the parameters (1e-5 of a range)"
                 break
             trials += 1
             d = _with(design, names, lo + trial * width)
