@@ -255,13 +255,23 @@ def refine_design(
     history = [RefineStep(0, values(u), J, 1)]
     if progress:
         progress(history[-1])
-    alpha = 0.02 / max(float(np.abs(g).max()), 1e-12)  # first trial: 2 % of a range
+    # BFGS on the parameters off their bounds: H approximates the inverse Hessian in u; it
+    # starts as a gradient step that moves the most sensitive parameter by 2 % of its range
+    H = np.eye(len(names)) * 0.02 / max(float(np.abs(g).max()), 1e-12)
     stop = "the step limit"
     designs_flown = 0
     for k in range(1, max_iterations + 1):
-        trials, accepted = 0, False
+        # a parameter at a bound that the gradient pushes outwards stays there
+        held = ((u <= 0.0) & (g > 0)) | ((u >= 1.0) & (g < 0))
+        free = ~held
+        direction = np.zeros_like(u)
+        direction[free] = -H[np.ix_(free, free)] @ g[free]
+        if float(g @ direction) >= 0:  # not a descent direction: restart from a gradient step
+            H = np.eye(len(names)) * 0.02 / max(float(np.abs(g[free]).max(initial=0)), 1e-12)
+            direction[free] = -H[np.ix_(free, free)] @ g[free]
+        trials, accepted, length = 0, False, 1.0
         for _ in range(10):
-            trial = np.clip(u - alpha * g, 0.0, 1.0)
+            trial = np.clip(u + length * direction, 0.0, 1.0)
             step = trial - u
             if np.abs(step).max() < 1e-5:
                 stop = "converged: a step no longer moves the parameters (1e-5 of a range)"
@@ -273,14 +283,19 @@ def refine_design(
                      for s, t in zip(scenarios, path, strict=True)]  # fmt: skip
             timing["path solves"] += clock() - t0
             designs_flown += 1
-            if all(t.success for t in flown) and objective(flown) <= J + 1e-4 * float(g @ step):
-                u, current, path = trial, d, flown
+            if all(x.success for x in flown) and objective(flown) <= J + 1e-4 * float(g @ step):
+                g_new = gradient(d, flown)
+                y = g_new - g
+                if float(step @ y) > 1e-12 * np.linalg.norm(step) * np.linalg.norm(y):
+                    rho = 1.0 / float(step @ y)
+                    eye = np.eye(len(names))
+                    H = (eye - rho * np.outer(step, y)) @ H @ (eye - rho * np.outer(y, step))
+                    H += rho * np.outer(step, step)
+                u, current, path, g = trial, d, flown, g_new
                 J_old, J = J, objective(flown)
-                g = gradient(current, path)
-                alpha *= 2.0
                 accepted = True
                 break
-            alpha *= 0.25
+            length *= 0.25
         else:
             stop = "no descent step within 10 trials"
         if not accepted:
