@@ -26,7 +26,7 @@ def test_refinement_lowers_the_objective_and_its_check_agrees(tmp_path):
     assert len(objectives) == 4 and all(
         b < a for a, b in zip(objectives[:-1], objectives[1:], strict=True)
     )
-    # measured: 141.18 -> 130.3 (-7.7 %) over these two slaloms in three steps
+    # measured: 141.18 -> 129.54 (-8.2 %) over these two slaloms in three steps
     assert result.refined_objective < 0.97 * result.original_objective
     assert max(abs(a) for a in result.agreement) < 0.01
     for p in ("chord", "x", "yaw"):
