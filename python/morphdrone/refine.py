@@ -6,10 +6,11 @@ co-design objective (the mean over the scenarios of each solve's psi * time + en
 
 1. every scenario is solved for the design, and the objective's gradient comes from those solves
    (`morphdrone.sensitivity`, the envelope theorem: no extra solve);
-2. a projected-gradient step in the parameters scaled to their ranges, with an Armijo backtracking
-   line search: a trial design is flown through every scenario, each solve warm-started from the
-   current design's trajectory of that scenario, so that the path stays in one basin of local
-   optima; a trial is accepted when every solve succeeds and the objective falls enough;
+2. a BFGS step in the parameters scaled to their ranges (those at a bound that the gradient
+   pushes outwards held there), with an Armijo backtracking line search: a trial design is flown
+   through every scenario, each solve warm-started from the current design's trajectory of that
+   scenario, so that the path stays in one basin of local optima; a trial is accepted when every
+   solve succeeds and the objective falls enough;
 3. until a step no longer moves the parameters (the projected gradient vanishes), the objective
    stops falling, or `max_iterations`.
 
