@@ -644,25 +644,28 @@ def _trim(args) -> int:
     return EXIT_OK if env.feasible else EXIT_FAILED
 
 
-def _sensitivity(args) -> int:
+def _wing_parameter_inputs(args) -> tuple[Any, list[Any], Any, list[str]]:
+    """`sensitivity` and `refine`: the design, its scenarios (default: the five co-design
+    slaloms), the solve options and the wing parameters (default: all)."""
     from .scenarios import codesign_scenarios, load_scenario
-    from .sensitivity import PARAMETERS, design_sensitivities
-    from .solver import solve
+    from .sensitivity import PARAMETERS
 
     design = _checked_design(args.design, args)
     scenarios = ([load_scenario(n) for n in args.scenarios] if args.scenarios
                  else codesign_scenarios())  # fmt: skip
-    options = solve_options(args)
+    return design, scenarios, solve_options(args), list(args.parameters or PARAMETERS)
+
+
+def _sensitivity(args) -> int:
+    from .sensitivity import NoOptimumError, design_sensitivities
+
+    design, scenarios, options, parameters = _wing_parameter_inputs(args)
     warn_aero_off(design)
-    trajectories = [solve(design, s, options) for s in scenarios]
-    failed = [f"{s.name} ({t.status_text})" for s, t in zip(scenarios, trajectories, strict=True)
-              if not t.success]  # fmt: skip
-    if failed:
-        log(f"sensitivity: {len(failed)} of {len(scenarios)} solves failed, so {design.name} has "
-            f"no optimum to differentiate there: {', '.join(failed)}")  # fmt: skip
+    try:
+        result = design_sensitivities(design, scenarios, options, parameters)
+    except NoOptimumError as err:  # ran, but a solve failed: exit 1, not bad input
+        log(f"sensitivity: {err}")
         return EXIT_FAILED
-    result = design_sensitivities(design, scenarios, options, args.parameters or tuple(PARAMETERS),
-                                  trajectories=trajectories)  # fmt: skip
     print(f"{design.name}: objective (psi * time + energy, the mean over "
           f"{len(scenarios)} scenarios) {result.objective:.4g}")  # fmt: skip
     print(f"scenarios: {', '.join(result.scenarios)}")
@@ -672,14 +675,9 @@ def _sensitivity(args) -> int:
 
 def _refine(args) -> int:
     from .refine import RefineStep, refine_design
-    from .scenarios import codesign_scenarios, load_scenario
-    from .sensitivity import PARAMETERS
+    from .sensitivity import NoOptimumError
 
-    design = _checked_design(args.design, args)
-    scenarios = ([load_scenario(n) for n in args.scenarios] if args.scenarios
-                 else codesign_scenarios())  # fmt: skip
-    options = solve_options(args)
-    parameters = args.parameters or list(PARAMETERS)
+    design, scenarios, options, parameters = _wing_parameter_inputs(args)
     if args.steps < 1:
         raise ValueError(f"--steps must be at least 1, got {args.steps}")
     inputs = json.loads(json.dumps({
@@ -706,8 +704,12 @@ def _refine(args) -> int:
         values = ", ".join(f"{k} {v:.4g}" for k, v in step.parameters.items())
         log(f"refine: step {step.iteration}, objective {step.objective:.4f} ({values})")
 
-    result = refine_design(design, scenarios, options, parameters, max_iterations=args.steps,
-                           progress=None if args.no_progress else show)  # fmt: skip
+    try:
+        result = refine_design(design, scenarios, options, parameters, max_iterations=args.steps,
+                               progress=None if args.no_progress else show)  # fmt: skip
+    except NoOptimumError as err:  # ran, but the original design failed a scenario: exit 1
+        log(f"refine: {err}")
+        return EXIT_FAILED
     written = result.write(out)
     report = result.report() + "\n" + f"refined design: {written['yaml']}, {written['urdf']}"
     summary = {"inputs": inputs, **result.summary(), "report": report}
@@ -725,6 +727,17 @@ def _export_model(args) -> int:
 
 _EPILOG = """exit status: 0 success; 1 ran, but some solves failed (the count is on stderr);
 2 bad input (the message names it); 130 interrupted. See docs/cli.md."""
+
+
+def _add_wing_parameter_flags(parser: argparse.ArgumentParser) -> None:
+    """The inputs of `sensitivity` and `refine` (read back by _wing_parameter_inputs)."""
+    parser.add_argument("design", help="design YAML, a published-family URDF, or a shipped example")
+    parser.add_argument("--scenarios", nargs="+", metavar="NAME",
+                        help="scenario names or YAML files (default: the five co-design "
+                             "slaloms)")  # fmt: skip
+    parser.add_argument("--parameters", nargs="+", metavar="NAME",
+                        help="wing parameters among chord, x, z, roll, pitch, yaw "
+                             "(default: all six)")  # fmt: skip
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -795,13 +808,7 @@ def build_parser() -> argparse.ArgumentParser:
                          description="The derivative of the optimal objective (psi * time + "
                          "energy) with respect to each continuous wing parameter, at the "
                          "optimum each scenario's solve finds (docs/refine.md).")  # fmt: skip
-    sen.add_argument("design", help="design YAML, a published-family URDF, or a shipped example")
-    sen.add_argument("--scenarios", nargs="+", metavar="NAME",
-                     help="scenario names or YAML files (default: the five co-design "
-                          "slaloms)")  # fmt: skip
-    sen.add_argument("--parameters", nargs="+", metavar="NAME",
-                     help="wing parameters among chord, x, z, roll, pitch, yaw "
-                          "(default: all six)")  # fmt: skip
+    _add_wing_parameter_flags(sen)
     add_solver_flags(sen)
     add_aero_flags(sen)
     sen.set_defaults(func=_sensitivity)
@@ -813,13 +820,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "paper's grid, within their ranges, to lower the mean objective over "
                          "the scenarios; writes the refined design (YAML, URDF), its "
                          "trajectories and refine.json (docs/refine.md).")  # fmt: skip
-    ref.add_argument("design", help="design YAML, a published-family URDF, or a shipped example")
-    ref.add_argument("--scenarios", nargs="+", metavar="NAME",
-                     help="scenario names or YAML files (default: the five co-design "
-                          "slaloms)")  # fmt: skip
-    ref.add_argument("--parameters", nargs="+", metavar="NAME",
-                     help="wing parameters among chord, x, z, roll, pitch, yaw "
-                          "(default: all six)")  # fmt: skip
+    _add_wing_parameter_flags(ref)
     ref.add_argument("--steps", type=int, default=20, help="design steps at most")
     ref.add_argument("--out", metavar="DIR", help="run folder (default: results/refine/<design>)")
     ref.add_argument("--no-progress", action="store_true", help="no line per step on stderr")

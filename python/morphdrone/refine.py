@@ -27,7 +27,6 @@ trajectory at once. Joint kinds, servos, propulsion unit and psi stay as they ar
 from __future__ import annotations
 
 import dataclasses
-import re
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -36,7 +35,13 @@ from typing import Any
 
 import numpy as np
 
-from .sensitivity import PARAMETERS, check_parameters, design_sensitivities
+from .sensitivity import (
+    PARAMETERS,
+    check_parameters,
+    check_solved,
+    design_sensitivities,
+    with_wing,
+)
 
 
 @dataclass(frozen=True)
@@ -55,6 +60,7 @@ class RefineResult:
     refined: Any  # Design
     parameters: list[str]
     scenarios: list[str]
+    scenario_ids: list[str]
     history: list[RefineStep]
     stop_reason: str
     # the ordinary solves (from the initial guess) of both designs, one per scenario
@@ -160,12 +166,14 @@ class RefineResult:
             "scenarios": [
                 {
                     "name": n,
+                    "id": i,
                     "original": a.summary(),
                     "refined": b.summary(),
                     "path_objective": c.objective,
                 }
-                for n, a, b, c in zip(
+                for n, i, a, b, c in zip(
                     self.scenarios,
+                    self.scenario_ids,
                     self.original_check,
                     self.refined_check,
                     self.refined_path,
@@ -178,24 +186,17 @@ class RefineResult:
         }
 
     def write(self, out: str | Path) -> dict[str, Path]:
-        """The refined design (YAML, URDF) and its checked trajectories into `out`."""
+        """The refined design (YAML, URDF) and its checked trajectories (trajectories/
+        <scenario_id>.npz, as validate names them) into `out`; returns the paths written."""
         out = Path(out)
         trajectories = out / "trajectories"
         trajectories.mkdir(parents=True, exist_ok=True)
         written = {"yaml": out / "refined.yaml", "urdf": out / "refined.urdf"}
         self.refined.to_yaml(written["yaml"])
         self.refined.to_urdf(written["urdf"])
-        for i, (name, t) in enumerate(zip(self.scenarios, self.refined_check, strict=True)):
-            slug = re.sub(r"[^A-Za-z0-9_.=-]+", "_", name)
-            t.save(trajectories / f"{i:02d}_{slug}.npz")
+        for sid, t in zip(self.scenario_ids, self.refined_check, strict=True):
+            t.save(trajectories / f"{sid}.npz")
         return written
-
-
-def _with(design: Any, names: Sequence[str], values: np.ndarray) -> Any:
-    wing = dataclasses.replace(
-        design.wing, **{n: float(v) for n, v in zip(names, values, strict=True)}
-    )
-    return dataclasses.replace(design, wing=wing)
 
 
 def refine_design(
@@ -207,8 +208,8 @@ def refine_design(
     progress: Callable[[RefineStep], None] | None = None,
 ) -> RefineResult:
     """Refine `design`'s wing `parameters` over `scenarios` (Scenarios or built-in names), see
-    the module's docstring. Raises ValueError for bad input and when the original design fails a
-    scenario (a failed solve has no gradient)."""
+    the module's docstring. Raises ValueError for bad input, and NoOptimumError (a ValueError)
+    when the original design fails a scenario: a failed solve has no gradient."""
     from .design.family import RANGES
     from .scenarios import load_scenario
     from .solver import SolveOptions, solve
@@ -230,11 +231,12 @@ def refine_design(
     t0 = clock()
     original_check = [solve(design, s, options) for s in scenarios]
     timing["checks"] += clock() - t0
-    failed = [f"{s.name} ({t.status_text})"
-              for s, t in zip(scenarios, original_check, strict=True) if not t.success]  # fmt: skip
-    if failed:
-        raise ValueError(f"{design.name} fails {', '.join(failed)}: a failed solve has no "
-                         "gradient; refine over scenarios the design flies")  # fmt: skip
+    check_solved(
+        design,
+        scenarios,
+        original_check,
+        "a failed solve has no gradient; refine over scenarios the design flies",
+    )
 
     def gradient(d: Any, trajectories: list[Any]) -> np.ndarray:
         """d objective / d u, u the parameters scaled to their ranges."""
@@ -278,7 +280,7 @@ def refine_design(
                 stop = "converged: a step no longer moves the parameters (1e-5 of a range)"
                 break
             trials += 1
-            d = _with(design, names, lo + trial * width)
+            d = with_wing(design, **dict(zip(names, lo + trial * width, strict=True)))
             t0 = clock()
             flown = [solve(d, s, options, warm_start=t)
                      for s, t in zip(scenarios, path, strict=True)]  # fmt: skip
@@ -312,7 +314,8 @@ def refine_design(
     refined_check = [solve(refined, s, options) for s in scenarios]
     timing["checks"] += clock() - t0
     return RefineResult(original=design, refined=refined, parameters=names,
-                        scenarios=[s.name for s in scenarios], history=history,
+                        scenarios=[s.name for s in scenarios],
+                        scenario_ids=[s.scenario_id() for s in scenarios], history=history,
                         stop_reason=stop, original_check=original_check,
                         refined_check=refined_check, refined_path=path, timing=timing,
                         designs_flown=designs_flown)  # fmt: skip

@@ -84,6 +84,32 @@ class SensitivityResult:
         return "\n".join(lines)
 
 
+class NoOptimumError(ValueError):
+    """A solve a derivative needs failed: a failed solve has no optimum to differentiate."""
+
+
+def check_solved(
+    design: Any,
+    scenarios: Sequence[Any],
+    trajectories: Sequence[Any],
+    why: str = "a failed solve has no optimum to differentiate",
+) -> None:
+    """Raises NoOptimumError naming every scenario whose trajectory is not a success."""
+    failed = [f"{s.name} ({t.status_text})"
+              for s, t in zip(scenarios, trajectories, strict=True) if not t.success]  # fmt: skip
+    if failed:
+        raise NoOptimumError(
+            f"{design.name}: {len(failed)} of {len(scenarios)} solves failed "
+            f"({', '.join(failed)}); {why}"
+        )
+
+
+def with_wing(design: Any, **values: float) -> Any:
+    """`design` with the wing parameters in `values` changed."""
+    values = {n: float(v) for n, v in values.items()}
+    return dataclasses.replace(design, wing=dataclasses.replace(design.wing, **values))
+
+
 def check_parameters(design: Any, parameters: Sequence[str]) -> None:
     """Raises ValueError unless `design` is of the morphing family and every name in
     `parameters` is one of PARAMETERS."""
@@ -116,10 +142,7 @@ def _stepped(design: Any, name: str, step: float) -> tuple[Any, Any, float, bool
     if down < r.lo:
         down, one_sided = value, True
 
-    def at(v: float):
-        return dataclasses.replace(design, wing=dataclasses.replace(wing, **{name: v}))
-
-    return at(up), at(down), up - down, one_sided
+    return with_wing(design, **{name: up}), with_wing(design, **{name: down}), up - down, one_sided
 
 
 def design_sensitivities(
@@ -132,8 +155,8 @@ def design_sensitivities(
     """d J*/d theta for each wing parameter in `parameters`, J* the mean over `scenarios`
     (Scenarios or built-in names) of each solve's objective. `trajectories` (one successful
     Trajectory per scenario, solved with `options`) skips the solves. Raises ValueError for a
-    design outside the morphing family, an unknown parameter, or a solve that failed (a failed
-    solve has no optimum to differentiate)."""
+    design outside the morphing family or an unknown parameter, and NoOptimumError (a
+    ValueError) when a solve failed."""
     from . import _core
     from .model import Model
     from .scenarios import load_scenario
@@ -156,12 +179,7 @@ def design_sensitivities(
         trajectories = [solve(design, s, options) for s in scenarios]
     if len(trajectories) != len(scenarios):
         raise ValueError(f"{len(trajectories)} trajectories for {len(scenarios)} scenarios")
-    for s, tr in zip(scenarios, trajectories, strict=True):
-        if not tr.success:
-            raise ValueError(
-                f"{design.name} on {s.name}: the solve failed ({tr.status_text}); a failed "
-                "solve has no optimum to differentiate"
-            )
+    check_solved(design, scenarios, trajectories)
     psi = options.controller_weight or design.controller_weight
     core_options = _core_options(options, psi)
 
