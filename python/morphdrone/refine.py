@@ -206,10 +206,13 @@ def refine_design(
     parameters: Sequence[str] = tuple(PARAMETERS),
     max_iterations: int = 20,
     progress: Callable[[RefineStep], None] | None = None,
+    original: Sequence[Any] | None = None,
 ) -> RefineResult:
     """Refine `design`'s wing `parameters` over `scenarios` (Scenarios or built-in names), see
-    the module's docstring. Raises ValueError for bad input, and NoOptimumError (a ValueError)
-    when the original design fails a scenario: a failed solve has no gradient."""
+    the module's docstring. `original`: the design's ordinary solves of the scenarios, one per
+    scenario with these options, when they are at hand (a co-design's stored trajectories);
+    otherwise they are flown first. Raises ValueError for bad input, and NoOptimumError (a
+    ValueError) when the original design fails a scenario: a failed solve has no gradient."""
     from .design.family import RANGES
     from .scenarios import load_scenario
     from .solver import SolveOptions, solve
@@ -229,7 +232,14 @@ def refine_design(
     clock = time.perf_counter
     timing = {"checks": 0.0, "path solves": 0.0, "sensitivities": 0.0}
     t0 = clock()
-    original_check = [solve(design, s, options) for s in scenarios]
+    if original is None:
+        original_check = [solve(design, s, options) for s in scenarios]
+    elif len(original) != len(scenarios):
+        raise ValueError(
+            f"original holds {len(original)} trajectories for {len(scenarios)} scenarios"
+        )
+    else:
+        original_check = list(original)
     timing["checks"] += clock() - t0
     check_solved(
         design,

@@ -67,6 +67,16 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                    help="off: every design flies every scenario; first: only designs that fly "
                         "the first scenario fly the others; all: the scenarios in turn, a design "
                         "stops at the first it fails (default: the run file's)")  # fmt: skip
+    r = p.add_argument_group("memetic search (docs/refine.md; they change the run's results)")
+    r.add_argument("--refine", type=int, metavar="K",
+                   help="refine K designs spread along the front by gradient and add them to "
+                        "the population (default: the run file's refine.designs, 0 in the "
+                        "presets)")  # fmt: skip
+    r.add_argument("--refine-every", type=int, metavar="G",
+                   help="refine after every G generations as well as after the last (default: "
+                        "the run file's, 0: after the last only)")  # fmt: skip
+    r.add_argument("--refine-steps", type=int, metavar="N",
+                   help="BFGS steps per refined design (default: the run file's, 8)")  # fmt: skip
     add_solver_flags(p, defaults="run file", psi=False)
     p.set_defaults(func=run)
     return p
@@ -77,6 +87,7 @@ def _overrides(args: argparse.Namespace, config):
     from morphdrone.cli import solve_options, solver_settings
 
     from .config import RunConfig
+    from .space import CodesignError
 
     changes = {}
     if args.seed is not None:
@@ -85,6 +96,15 @@ def _overrides(args: argparse.Namespace, config):
         changes["precheck"] = args.precheck
     if args.screening is not None:
         changes["screening"] = SCREENING_CHOICES[args.screening]
+    refine = {k: v for k, v in (("designs", args.refine), ("every", args.refine_every),
+                                ("steps", args.refine_steps)) if v is not None}  # fmt: skip
+    if refine:
+        changes["refine"] = {**config.refine.to_dict(), **refine}
+        if not changes["refine"]["designs"]:
+            raise CodesignError(
+                "--refine-every and --refine-steps need designs to refine: give --refine K "
+                "(K >= 1), or refine.designs in the run file"
+            )
     given = solver_settings(args)
     if given:
         solve_options(args, config.solver)  # one clear error for a bad value
@@ -127,11 +147,12 @@ def run(args: argparse.Namespace) -> int:
         if args.workers < 1:
             raise CodesignError(f"--workers must be >= 1, got {args.workers}")
         if args.resume is not None:
-            changed = [f for f in ("seed", "precheck", "screening") if getattr(args, f) is not None]
+            flags = ("seed", "precheck", "screening", "refine", "refine_every", "refine_steps")
+            changed = [f for f in flags if getattr(args, f) is not None]
             from morphdrone.cli import solver_settings
 
             if changed or solver_settings(args):
-                flags = ", ".join(f"--{f}" for f in changed) or "solver flags"
+                flags = ", ".join(f"--{f.replace('_', '-')}" for f in changed) or "solver flags"
                 raise CodesignError(
                     f"{flags} cannot change a run being resumed (its settings are in run.yaml); "
                     "start a new run with another --out instead"

@@ -20,6 +20,12 @@
                                 # random); each must lie in the design space
     failure_value: 1.0e6        # energy and time of a failed scenario
     evaluator: solver           # or surrogate (closed form, for tests and benchmarks)
+    refine:                     # memetic search: refine front designs by gradient (docs/refine.md)
+      designs: 0                # how many front designs each refinement takes (0: none)
+      every: 0                  # after every this many generations, and after the last (0: the
+                                # last only)
+      steps: 8                  # BFGS steps per refined design
+      parameters: [chord, x, z, roll, pitch, yaw]
     design_space: {...}         # see morphdrone.codesign.space.DesignSpace.from_dict
 
 Presets (`preset_names()`, docs/presets.md): `paper` (the paper's search and solver settings),
@@ -62,6 +68,7 @@ _KEYS = {
     "evaluator",
     "evaluator_delay",
     "hypervolume_reference",
+    "refine",
     "design_space",
     "name",
     "preset",
@@ -86,6 +93,66 @@ def load_initial_design(text: str, where: str = "initial_designs") -> Any:
 
 
 @dataclass(frozen=True)
+class RefineSettings:
+    """The memetic part of a run: after some generations, the `designs` designs spread along the
+    front are refined by gradient (`morphdrone.refine`, `steps` BFGS steps over `parameters`)
+    and join the population as new individuals, off the grid."""
+
+    designs: int = 0  # 0: no refinement
+    every: int = 0  # refine after generations every, 2 every, ...; and always after the last
+    steps: int = 8
+    parameters: tuple[str, ...] = ("chord", "x", "z", "roll", "pitch", "yaw")
+
+    def due(self, generation: int, generations: int) -> bool:
+        """Whether a refinement follows this generation."""
+        if self.designs == 0:
+            return False
+        if generation == generations:
+            return True
+        return self.every > 0 and generation > 0 and generation % self.every == 0
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"designs": self.designs, "every": self.every, "steps": self.steps,
+                "parameters": list(self.parameters)}  # fmt: skip
+
+    @classmethod
+    def from_dict(cls, data: Any, where: str = "refine") -> RefineSettings:
+        from morphdrone.sensitivity import PARAMETERS
+
+        if data is None:
+            return cls()
+        if not isinstance(data, dict):
+            raise CodesignError(
+                f"{where} must be a mapping {{designs, every, steps, parameters}}, got {data!r}"
+            )
+        unknown = sorted(set(map(str, data)) - {"designs", "every", "steps", "parameters"})
+        if unknown:
+            raise CodesignError(
+                f"{where}: unknown key(s) {', '.join(unknown)} (allowed: designs, every, steps, "
+                "parameters)"
+            )
+        default = cls()
+        params = data.get("parameters", list(default.parameters))
+        if not isinstance(params, list) or not params:
+            raise CodesignError(
+                f"{where}.parameters must be a non-empty list of {', '.join(PARAMETERS)}"
+            )
+        for i, name in enumerate(params):
+            if name not in PARAMETERS:
+                raise CodesignError(
+                    f"{where}.parameters[{i}] = {name!r} is not one of {', '.join(PARAMETERS)}"
+                )
+        if len(set(params)) != len(params):
+            raise CodesignError(f"{where}.parameters lists a parameter twice: {params}")
+        return cls(
+            designs=_int(data.get("designs", default.designs), f"{where}.designs", 0),
+            every=_int(data.get("every", default.every), f"{where}.every", 0),
+            steps=_int(data.get("steps", default.steps), f"{where}.steps", 1),
+            parameters=tuple(params),
+        )
+
+
+@dataclass(frozen=True)
 class RunConfig:
     """Everything that determines a co-design run's result (workers and scheduler do not)."""
 
@@ -104,6 +171,7 @@ class RunConfig:
     evaluator: str = "solver"
     evaluator_delay: float = 0.0  # surrogate only: seconds of sleep per evaluation
     hypervolume_reference: tuple[float, float] | None = None
+    refine: RefineSettings = field(default_factory=RefineSettings)
     design_space: DesignSpace = field(default_factory=DesignSpace.paper)
     name: str = "codesign"
 
@@ -152,8 +220,11 @@ class RunConfig:
             ),
             "design_space": self.design_space.to_dict(),
         }
-        if self.precheck:  # only when on: the run.yaml (and hash) of older runs stay the same
+        # only when on: the run.yaml (and hash) of older runs stay the same
+        if self.precheck:
             out["precheck"] = True
+        if self.refine.designs:
+            out["refine"] = self.refine.to_dict()
         return out
 
     def to_yaml(self) -> str:
@@ -296,6 +367,12 @@ class RunConfig:
                 _positive(ref[0], "hypervolume_reference[0]"),
                 _positive(ref[1], "hypervolume_reference[1]"),
             )
+        refine = RefineSettings.from_dict(merged.get("refine"))
+        if refine.designs and evaluator != "solver":
+            raise CodesignError(
+                f"refine.designs = {refine.designs} needs evaluator: solver (a refinement follows "
+                f"the trajectory optimisations' gradients; the {evaluator} evaluator has none)"
+            )
         name = merged.get("name", "codesign")
         if not isinstance(name, str) or not name:
             raise CodesignError(f"name must be a non-empty string, got {name!r}")
@@ -315,6 +392,7 @@ class RunConfig:
             evaluator=evaluator,
             evaluator_delay=float(delay),
             hypervolume_reference=ref,
+            refine=refine,
             design_space=space,
             name=name,
         )

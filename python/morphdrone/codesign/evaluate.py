@@ -102,27 +102,41 @@ def solve_candidate(candidate: Candidate, scenario: Any, options: dict[str, Any]
     if traj is None:
         traj = solve(candidate.design, scenario, opts)
         attempts.append(f"cold x{traj.attempts}: {traj.status_text}")
+    out = trajectory_record(candidate, scenario, traj, time.perf_counter() - t0, attempts)
+    out.update(
+        warm_started=warm is not None,
+        warm_start_from=candidate.warm_start_from if warm is not None else None,
+        cold_after_warm=cold_after_warm,
+        # runs our LDL^T failed and MUMPS redid, the failed warm solve's included
+        mumps_fallbacks=int(traj.mumps_fallbacks) + warm_fallbacks,
+    )
+    if warm_note:
+        out["warm_start_note"] = warm_note
+    return out
+
+
+def trajectory_record(
+    candidate: Candidate, scenario: Any, traj: Any, solve_time: float, attempts: list[str]
+) -> dict[str, Any]:
+    """The stored result of a solve of the candidate through the scenario; a successful
+    trajectory is kept in the run's trajectories/ folder (the warm starts of the children)."""
     out: dict[str, Any] = {
         "success": bool(traj.success),
         "status": traj.status_text,
         "mission_time": float(traj.mission_time),
         "energy": float(traj.energy),
-        "solve_time": time.perf_counter() - t0,
+        "solve_time": solve_time,
         "iterations": int(traj.iterations),
         "max_violation": float(traj.max_violation),
-        "warm_started": warm is not None,
-        "warm_start_from": candidate.warm_start_from if warm is not None else None,
-        "cold_after_warm": cold_after_warm,
+        "warm_started": False,
+        "warm_start_from": None,
+        "cold_after_warm": False,
         "attempts": attempts,
-        # runs our LDL^T failed and MUMPS redid, the failed warm solve's included
-        "mumps_fallbacks": int(traj.mumps_fallbacks) + warm_fallbacks,
+        "mumps_fallbacks": int(traj.mumps_fallbacks),
     }
-    if warm_note:
-        out["warm_start_note"] = warm_note
     if traj.diagnosis:
         out["diagnosis"] = traj.diagnosis
     if traj.success and candidate.trajectory_dir:
-        # Only successful trajectories are kept: they are the warm starts of the children.
         path = trajectory_path(
             candidate.trajectory_dir, candidate.design_id(), scenario.scenario_id()
         )

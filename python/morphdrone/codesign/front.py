@@ -114,7 +114,7 @@ def export(result: Any, store: Any, pick: str | None = None) -> dict[str, Any]:
         old.unlink()
     rows = []
     for rank, ind in enumerate(sorted(front, key=lambda i: i.fitness.values)):
-        design = space.decode(ind)
+        design = space.decode(ind, ind.offgrid)
         yaml_path = fdir / f"{ind.design_id}.yaml"
         design.to_yaml(yaml_path)
         design.to_urdf(fdir / f"{ind.design_id}.urdf")
@@ -126,7 +126,9 @@ def export(result: Any, store: Any, pick: str | None = None) -> dict[str, Any]:
                 "energy": e,
                 "mission_time": t,
                 "failed_scenarios": ind.n_failed,
-                **space.describe(ind),
+                **space.describe(ind, ind.offgrid),
+                "refined_from": ind.refined_from,
+                "off_grid": " ".join(f"{k}={v:.6g}" for k, v in sorted(ind.offgrid.items())),
                 "chromosome": " ".join(map(str, ind)),
                 "yaml": str(yaml_path),
             }
@@ -163,6 +165,10 @@ def export(result: Any, store: Any, pick: str | None = None) -> dict[str, Any]:
         "failed_by_precheck": sum(getattr(rec, "prechecked", 0) for rec in result.history),
         "looked_up": sum(rec.looked_up for rec in result.history),
         "repeats": sum(rec.repeats for rec in result.history),
+        "refinements": [o for rec in result.history for o in rec.refined],
+        "refine_time": sum(rec.refine_time for rec in result.history),
+        "front_refined": sum(bool(r["refined_from"]) for r in rows),
+        "front_off_grid": sum(bool(r["off_grid"]) for r in rows),
         "stored_results": n_results,
         "resumed_from_generation": result.resumed_from,
         "wall_time": result.wall_time,

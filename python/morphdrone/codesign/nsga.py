@@ -13,8 +13,13 @@ each result is committed as it arrives, and after every generation the populatio
 of `random` and numpy are pickled to checkpoints/gen_NNNN.pkl; `resume=True` restarts from the
 last one, so a resumed run draws the same numbers and ends with the same front.
 
+With the run file's `refine` (memetic.py), designs spread along the front are refined by gradient
+after some generations and join the population off the grid, before the survivors are chosen
+again by selNSGA2.
+
 Run folder: run.yaml (the resolved run file), results.sqlite, checkpoints/, trajectories/
-(<scenario_id>/<design_id>.npz, the warm starts), and the outputs written by `front.export`.
+(<scenario_id>/<design_id>.npz, the warm starts), refinements/<design_id>/ (one per refined
+design) and the outputs written by `front.export`.
 """
 
 from __future__ import annotations
@@ -38,11 +43,13 @@ from tqdm import tqdm
 from morphdrone.store import ResultStore
 from morphdrone.sweep import Task, options_hash, run_sweep
 
+from . import memetic
 from .config import RunConfig, load_initial_design
 from .evaluate import Candidate, evaluate, trajectory_path
-from .space import CodesignError
+from .space import WING_GENES, CodesignError
 
 CHECKPOINT_FORMAT = "morphdrone-codesign-checkpoint/1"
+_GENE = {name: i for i, name in enumerate(WING_GENES)}  # a wing gene's place in the chromosome
 
 
 class Fitness(base.Fitness):
@@ -55,6 +62,10 @@ class Individual(list):
     """A chromosome (gene indices) with its fitness and bookkeeping. A plain module-level class
     rather than deap.creator's, so checkpoints unpickle in any process."""
 
+    # the defaults of checkpoints written before refinement existed
+    offgrid: dict[str, float] = {}  # noqa: RUF012 (never changed in place: always replaced)
+    refined_from: str = ""
+
     def __init__(self, genes: Any = ()) -> None:
         super().__init__(genes)
         self.fitness = Fitness()
@@ -62,6 +73,9 @@ class Individual(list):
         self.n_joints: int = 0
         self.n_failed: int = 0
         self.parents: tuple[tuple[str, int], ...] = ()  # (design id, joints) of the parents
+        # wing values off the grid {gene name: value}, from a refinement (space.py)
+        self.offgrid: dict[str, float] = {}
+        self.refined_from: str = ""  # the design id this one was refined from
 
 
 @dataclass
@@ -79,6 +93,9 @@ class GenerationRecord:
     new_designs: int = 0
     repeats: int = 0  # individuals equal to an earlier one of the same generation (not tasks)
     wall_time: float = 0.0  # of this generation (the part after a resume, if resumed)
+    # the refinements after this generation: memetic.refine_candidate's outcomes (no records)
+    refined: tuple[dict[str, Any], ...] = ()
+    refine_time: float = 0.0  # wall time of the refinements, in wall_time
 
 
 @dataclass
@@ -205,7 +222,7 @@ class CodesignRun:
     # ---- individuals ------------------------------------------------------------------------
 
     def _identify(self, ind: Individual) -> Any:
-        design = self.space.decode(ind)
+        design = self.space.decode(ind, ind.offgrid)
         ind.design_id = design.design_id()
         ind.n_joints = len(design.joints)
         self._designs[ind.design_id] = design
@@ -235,8 +252,21 @@ class CodesignRun:
                 cut = random.choice(cuts)
                 a[cut:], b[cut:] = b[cut:], a[cut:]
                 a.parents, b.parents = (pa, pb), (pb, pa)
+                # off-grid wing values travel with their genes
+                moved = {n for n in WING_GENES if _GENE[n] >= cut}
+                a.offgrid, b.offgrid = (
+                    {**{n: v for n, v in a.offgrid.items() if n not in moved},
+                     **{n: v for n, v in b.offgrid.items() if n in moved}},
+                    {**{n: v for n, v in b.offgrid.items() if n not in moved},
+                     **{n: v for n, v in a.offgrid.items() if n in moved}},
+                )  # fmt: skip
             for child in (a, b):
+                before = list(child)
                 tools.mutUniformInt(child, low=0, up=upper, indpb=rate)
+                # a mutated wing gene takes its new grid value
+                kept = [n for n in child.offgrid if child[_GENE[n]] == before[_GENE[n]]]
+                child.offgrid = {n: child.offgrid[n] for n in kept}
+                child.refined_from = ""
                 self.space.canonicalize(child)
                 del child.fitness.values
                 self._identify(child)
@@ -417,6 +447,103 @@ class CodesignRun:
             )
         return rec
 
+    # ---- refinement (memetic.py) ------------------------------------------------------------
+
+    def refine(self, population: list[Individual], rec: GenerationRecord) -> list[Individual]:
+        """Refine designs of the population's front, add them and choose the survivors again."""
+        t0 = time.perf_counter()
+        refined = self.refine_front(population, rec)
+        if refined:
+            population = tools.selNSGA2(population + refined, self.config.population)
+        rec.refine_time = time.perf_counter() - t0
+        rec.wall_time += rec.refine_time
+        return population
+
+    def refine_front(self, population: list[Individual], rec: GenerationRecord) -> list[Individual]:
+        """The refined individuals of the designs `memetic.choose` takes (looked up when this
+        generation's refinements are stored), their fitness assigned."""
+        settings = self.config.refine
+        key = memetic.meta_key(rec.generation)
+        state = self.store.get_meta(key) or {}
+        if "chosen" not in state:
+            before = {p for r in self.history for o in r.refined for p in [o["parent"]]}
+            chosen = memetic.choose(pareto_individuals(population), settings.designs, before)
+            state = {"chosen": [i.design_id for i in chosen], "outcomes": {}}
+            self.store.set_meta(key, state)
+        by_id = {i.design_id: i for i in population}
+        chosen = [by_id[d] for d in state["chosen"]]
+        todo = [i for i in chosen if i.design_id not in state["outcomes"]]
+        if todo:
+            self._run_refinements(todo, state, key)
+        new, outcomes = [], []
+        for parent in chosen:
+            outcome = state["outcomes"][parent.design_id]
+            outcomes.append(outcome)
+            if "error" in outcome:
+                continue
+            child = Individual(parent)
+            for name, value in outcome["wing"].items():
+                child[_GENE[name]] = self.space.snap(name, value)
+            child.offgrid = {n: v for n, v in outcome["wing"].items()
+                             if abs(self.space.wing[n][child[_GENE[n]]] - v) > 1e-9}  # fmt: skip
+            child.refined_from = parent.design_id
+            child.parents = ((parent.design_id, parent.n_joints),)
+            self._identify(child)
+            if child.design_id != outcome["refined"]:
+                raise RuntimeError(
+                    f"the refinement of {parent.design_id} gave design {outcome['refined']}, its "
+                    f"individual decodes to {child.design_id}"
+                )
+            new.append(child)
+        self._assign_fitness(new)
+        rec.refined = tuple(outcomes)
+        rec.evaluated += [(*i.fitness.values, i.design_id, i.n_failed) for i in new]
+        return new
+
+    def _run_refinements(self, todo: list[Individual], state: dict[str, Any], key: str) -> None:
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        from morphdrone.sweep import _mp_context
+
+        settings = self.config.refine
+        workers = min(self.workers, len(todo))
+        if self.scheduler is not None and self.progress:
+            tqdm.write(f"refinement runs on {workers} local processes, not on the Dask scheduler",
+                       file=sys.stderr)  # fmt: skip
+        bar = tqdm(total=len(todo), desc="refine", unit="design", file=sys.stderr,
+                   disable=not self.progress, dynamic_ncols=True, leave=True)  # fmt: skip
+        with ProcessPoolExecutor(max_workers=workers, mp_context=_mp_context()) as pool:
+            futures = {
+                pool.submit(
+                    memetic.refine_candidate,
+                    self._designs[ind.design_id],
+                    list(self.config.scenarios),
+                    self.options,
+                    settings.parameters,
+                    settings.steps,
+                    str(self.traj_dir),
+                    str(self.out_dir / "refinements" / ind.design_id),
+                ): ind
+                for ind in todo
+            }
+            for future in as_completed(futures):
+                ind = futures[future]
+                try:
+                    outcome = future.result()
+                except Exception as exc:  # a worker that died: the refinement is lost, not the run
+                    outcome = {"parent": ind.design_id, "error": f"refinement raised: {exc!r}"}
+                records = outcome.pop("records", {})
+                if records:
+                    self.store.put_design(outcome["refined"], outcome.pop("design_yaml"))
+                    for sid, result in records.items():
+                        self.store.put(outcome["refined"], sid, self.ohash, result, replace=True)
+                state["outcomes"][ind.design_id] = outcome
+                self.store.set_meta(key, state)  # after the results: a kill keeps both or neither
+                bar.update(1)
+                if self.progress:
+                    tqdm.write(_describe_refinement(outcome), file=sys.stderr)
+        bar.close()
+
     # ---- checkpoints ------------------------------------------------------------------------
 
     def save_checkpoint(self, generation: int, population: list[Individual]) -> Path:
@@ -487,6 +614,8 @@ class CodesignRun:
                 ]
             rec = self.evaluate(population, 0)
             population = tools.selNSGA2(population, cfg.population)  # sets crowding distances
+            if cfg.refine.due(0, cfg.generations):
+                population = self.refine(population, rec)
             self.record(rec, population)
             self.save_checkpoint(0, population)
             start = 0
@@ -495,6 +624,8 @@ class CodesignRun:
                 offspring = self.variation(population)
             rec = self.evaluate(offspring, gen)
             population = tools.selNSGA2(population + offspring, cfg.population)
+            if cfg.refine.due(gen, cfg.generations):
+                population = self.refine(population, rec)
             self.record(rec, population)
             self.save_checkpoint(gen, population)
         return RunResult(
@@ -503,6 +634,17 @@ class CodesignRun:
 
     def close(self) -> None:
         self.store.close()
+
+
+def _describe_refinement(outcome: dict[str, Any]) -> str:
+    if "error" in outcome:
+        return f"refine {outcome['parent']}: not refined: {outcome['error']}"
+    before, after = outcome["objective"]
+    return (
+        f"refine {outcome['parent']} -> {outcome['refined']}: objective {before:.4g} -> "
+        f"{after:.4g} ({100 * (after / before - 1):+.2f} %), {outcome['steps']} steps "
+        f"({outcome['stop_reason']}), {outcome['wall_time']:.1f} s"
+    )
 
 
 def prepare_run_dir(out_dir: str | Path, config: RunConfig | None, resume: bool) -> RunConfig:

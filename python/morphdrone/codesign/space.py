@@ -11,15 +11,21 @@ values, so mutation and crossover never leave the grid:
 Canonical form: the non-fixed joints keep their order at the front of the chain, the fixed slots
 go to the end with their servo gene 0. Two chromosomes decode to the same drone exactly when their
 canonical forms are equal, so the canonical chromosome (or the design id) keys duplicates.
+
+Off the grid: a design refined by gradient (`morphdrone.refine`, the co-design's `refine`
+setting) has wing values between the grid's. Its chromosome holds the nearest grid index of each
+(`snap`), and the exact values travel beside it as `offgrid` {gene name: value}, which `decode`
+puts in place of the grid values. The key of duplicates is then the design id.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 from morphdrone.design import (
@@ -38,6 +44,7 @@ WING_GENES = ("x", "z", "roll", "pitch", "yaw", "chord", "aspect_ratio")
 JOINT_KIND_CHOICES = ("fixed", "dihedral", "sweep", "twist")
 FIXED = "fixed"
 MAX_JOINT_SLOTS = 3
+EMPTY: Mapping[str, float] = MappingProxyType({})  # no gene off the grid
 # Crossover cuts only between these groups (a wing position is never half from each parent).
 WING_GROUPS = (
     ("wing_position", ("x", "z")),
@@ -329,10 +336,30 @@ class DesignSpace:
         """In place (DEAP individuals are lists with attributes)."""
         chromosome[:] = self.canonical(chromosome)
 
-    def decode(self, chromosome: Sequence[int]) -> Design:
-        """The drone of a chromosome, named after its design id."""
+    def snap(self, name: str, value: float) -> int:
+        """The index of the grid value of wing gene `name` nearest to `value`."""
+        values = self.wing[name]
+        return min(range(len(values)), key=lambda i: (abs(values[i] - value), i))
+
+    def check_offgrid(self, offgrid: Mapping[str, float]) -> None:
+        for name, value in offgrid.items():
+            if name not in WING_GENES:
+                raise CodesignError(
+                    f"off-grid gene {name!r}: only wing genes ({', '.join(WING_GENES)}) can "
+                    "leave the grid"
+                )
+            r = RANGES[name]
+            if not (isinstance(value, float) and r.contains(value)):
+                raise CodesignError(
+                    f"off-grid {name} = {value!r} is outside the allowed range {r.describe()}"
+                )
+
+    def decode(self, chromosome: Sequence[int], offgrid: Mapping[str, float] = EMPTY) -> Design:
+        """The drone of a chromosome, with the wing values of `offgrid` in place of the grid's,
+        named after its design id."""
         c = self.canonical(chromosome)
-        values = {n: self.wing[n][c[i]] for i, n in enumerate(WING_GENES)}
+        self.check_offgrid(offgrid)
+        values = {n: offgrid.get(n, self.wing[n][c[i]]) for i, n in enumerate(WING_GENES)}
         w = len(WING_GENES)
         joints = []
         for k in range(self.joint_slots):
@@ -377,9 +404,11 @@ class DesignSpace:
         c.append(index(self.controller_weights, design.controller_weight, "controller_weight"))
         return self.canonical(c)
 
-    def describe(self, chromosome: Sequence[int]) -> dict[str, Any]:
+    def describe(
+        self, chromosome: Sequence[int], offgrid: Mapping[str, float] = EMPTY
+    ) -> dict[str, Any]:
         """Readable gene values (for the CSV of the front)."""
-        d = self.decode(chromosome)
+        d = self.decode(chromosome, offgrid)
         out: dict[str, Any] = {n: getattr(d.wing, n) for n in WING_GENES}
         out["span"] = round(d.wing.span, 10)
         out["joints"] = "+".join(j.kind for j in d.joints) or "none"
