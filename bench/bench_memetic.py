@@ -37,6 +37,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--refine-every", type=int, default=3)
     ap.add_argument("--refine-steps", type=int, default=8)
     ap.add_argument("--generations", type=int, help="instead of the preset's")
+    ap.add_argument("--seed", type=int, help="instead of the preset's")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--out", type=Path, help="keep the two run folders here (default: temporary)")
     args = ap.parse_args(argv)
@@ -46,6 +47,8 @@ def main(argv: list[str] | None = None) -> int:
     plain = load_preset(args.preset)
     if args.generations is not None:
         plain = plain.replace(generations=args.generations)
+    if args.seed is not None:
+        plain = plain.replace(seed=args.seed)
     refine = {"designs": args.refine, "every": args.refine_every, "steps": args.refine_steps}
     memetic = type(plain).from_dict({**plain.to_dict(), "refine": refine}, where="bench")
     root = args.out or Path(tempfile.mkdtemp(prefix="bench_memetic_"))

@@ -466,7 +466,7 @@ class CodesignRun:
         key = memetic.meta_key(rec.generation)
         state = self.store.get_meta(key) or {}
         if "chosen" not in state:
-            before = {p for r in self.history for o in r.refined for p in [o["parent"]]}
+            before = {o["parent"] for r in self.history for o in r.refined}
             chosen = memetic.choose(pareto_individuals(population), settings.designs, before)
             state = {"chosen": [i.design_id for i in chosen], "outcomes": {}}
             self.store.set_meta(key, state)
@@ -479,7 +479,7 @@ class CodesignRun:
         for parent in chosen:
             outcome = state["outcomes"][parent.design_id]
             outcomes.append(outcome)
-            if "error" in outcome:
+            if "error" in outcome or outcome["refined"] == parent.design_id:  # nothing new
                 continue
             child = Individual(parent)
             for name, value in outcome["wing"].items():
@@ -536,7 +536,7 @@ class CodesignRun:
                 if records:
                     self.store.put_design(outcome["refined"], outcome.pop("design_yaml"))
                     for sid, result in records.items():
-                        self.store.put(outcome["refined"], sid, self.ohash, result, replace=True)
+                        self.store.put(outcome["refined"], sid, self.ohash, result)
                 state["outcomes"][ind.design_id] = outcome
                 self.store.set_meta(key, state)  # after the results: a kill keeps both or neither
                 bar.update(1)
