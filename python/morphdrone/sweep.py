@@ -137,7 +137,7 @@ def _crash_result(why: str) -> dict[str, Any]:
     return {"success": False, "status": why, "error": True}
 
 
-def _mp_context() -> multiprocessing.context.BaseContext:
+def worker_context() -> multiprocessing.context.BaseContext:
     # Never fork: the parent may hold threads (tqdm, Dask, sqlite) and a loaded Ipopt. The
     # forkserver imports the solver once, so that the workers of each new pool (a co-design
     # starts one per screening phase, five per generation) fork from it ready to solve instead
@@ -256,7 +256,7 @@ def _run_local(
     crashes: dict[tuple[str, str], int] = {}
     window = 2 * workers  # few tasks queued ahead: an interrupt loses little, workers never idle
     while queue or suspects:
-        pool = ProcessPoolExecutor(max_workers=workers, mp_context=_mp_context())
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=worker_context())
         inflight: dict[Future, Task] = {}
         crashed: list[Task] = []
         try:
@@ -298,7 +298,7 @@ def _run_local(
                 suspects.extendleft(reversed(crashed))
         except BaseException:
             # Ctrl-C or an error of ours: stop now; in-flight work is lost, stored results stay.
-            _kill_pool(pool)
+            kill_pool(pool)
             raise
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
@@ -318,11 +318,11 @@ def _check_pool_starts(pool: ProcessPoolExecutor) -> None:
             "run_sweep: local worker processes die at start-up, before running any task. "
             "The usual cause is a script that calls run_sweep at import time: put the call under "
             "`if __name__ == '__main__':` (workers are started with "
-            f"{_mp_context().get_start_method()}, which re-imports the main module)."
+            f"{worker_context().get_start_method()}, which re-imports the main module)."
         ) from None
 
 
-def _kill_pool(pool: ProcessPoolExecutor) -> None:
+def kill_pool(pool: ProcessPoolExecutor) -> None:
     # shutdown() would wait for running tasks (possibly minutes of optimisation): kill them.
     for p in list(getattr(pool, "_processes", {}).values()):
         if p.is_alive():

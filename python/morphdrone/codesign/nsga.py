@@ -503,7 +503,7 @@ class CodesignRun:
     def _run_refinements(self, todo: list[Individual], state: dict[str, Any], key: str) -> None:
         from concurrent.futures import ProcessPoolExecutor, as_completed
 
-        from morphdrone.sweep import _mp_context
+        from morphdrone.sweep import kill_pool, worker_context
 
         settings = self.config.refine
         workers = min(self.workers, len(todo))
@@ -512,7 +512,8 @@ class CodesignRun:
                        file=sys.stderr)  # fmt: skip
         bar = tqdm(total=len(todo), desc="refine", unit="design", file=sys.stderr,
                    disable=not self.progress, dynamic_ncols=True, leave=True)  # fmt: skip
-        with ProcessPoolExecutor(max_workers=workers, mp_context=_mp_context()) as pool:
+        pool = ProcessPoolExecutor(max_workers=workers, mp_context=worker_context())
+        try:
             futures = {
                 pool.submit(
                     memetic.refine_candidate,
@@ -542,7 +543,13 @@ class CodesignRun:
                 bar.update(1)
                 if self.progress:
                     tqdm.write(_describe_refinement(outcome), file=sys.stderr)
-        bar.close()
+        except BaseException:
+            # Ctrl-C or an error of ours: stop the refinements now; the finished ones are stored
+            kill_pool(pool)
+            raise
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+            bar.close()
 
     # ---- checkpoints ------------------------------------------------------------------------
 
