@@ -198,8 +198,6 @@ bool SupernodalLdl::analyze_ordered(const Eigen::SparseMatrix<double>& lower,
     if (ordered_parent[a] != -1) parent[position_in_post[a]] = position_in_post[ordered_parent[a]];
   permuted_entries(new_index_);
   const Columns upper = upper_columns();
-  entry_row_ = entry_row;
-  entry_col_ = entry_col;
   expected_sign_.clear();  // the pivot control is in the old order
 
   // Column counts: row i of L is the union of the tree paths from each k with A(i, k) != 0 up
@@ -430,15 +428,26 @@ bool SupernodalLdl::factorize(const Eigen::SparseMatrix<double>& lower) {
     return false;
   std::fill(blocks_.begin(), blocks_.end(), 0.0);
   const double* values = lower.valuePtr();
-  for (Eigen::Index k = 0; k < input_nonzeros_; ++k) blocks_[value_target_[k]] += values[k];
-  if (!expected_sign_.empty()) {
-    row_magnitude_.setZero(n_);
-    for (Eigen::Index k = 0; k < input_nonzeros_; ++k) {
-      const double v = std::abs(values[k]);
-      double& a = row_magnitude_[entry_row_[k]];
-      double& b = row_magnitude_[entry_col_[k]];
-      a = std::max(a, v);
-      b = std::max(b, v);
+  if (expected_sign_.empty()) {
+    for (Eigen::Index k = 0; k < input_nonzeros_; ++k) blocks_[value_target_[k]] += values[k];
+  } else {
+    // Scattered and measured in one pass over the input, column by column: a column's largest
+    // entry is kept in a register, and only its rows' maxima are written at random. Row c's
+    // magnitude is complete after column c (no later column of a lower triangle has row c).
+    const int* outer = lower.outerIndexPtr();
+    const int* inner = lower.innerIndexPtr();
+    row_maximum_.assign(n_, 0.0);
+    row_magnitude_.resize(n_);
+    for (int c = 0; c < n_; ++c) {
+      double column = 0.0;
+      for (int k = outer[c]; k < outer[c + 1]; ++k) {
+        blocks_[value_target_[k]] += values[k];
+        const double v = std::abs(values[k]);
+        double& r = row_maximum_[inner[k]];
+        r = std::max(r, v);
+        column = std::max(column, v);
+      }
+      row_magnitude_[new_index_[c]] = std::max(row_maximum_[c], column);
     }
   }
   negative_pivots_ = 0;

@@ -110,7 +110,6 @@ class SupernodalLdl {
   std::vector<int> row_index_;          // (its own columns first, then the rows below, sorted)
   std::vector<std::int64_t> block_start_;  // s's dense block (rows x columns, column major)
   std::vector<std::int64_t> value_target_;  // input entry k -> its place in blocks_
-  std::vector<int> entry_row_, entry_col_;  // input entry k's row and column, elimination order
   std::vector<double> blocks_;
   Eigen::VectorXd d_;
   int max_below_rows_ = 0;
@@ -129,6 +128,7 @@ class SupernodalLdl {
   std::vector<signed char> expected_sign_;
   double pivot_threshold_ = 0.0, pivot_delta_ = 0.0;
   Eigen::VectorXd row_magnitude_;
+  std::vector<double> row_maximum_;  // workspace: the same in the input's order, by rows only
   int perturbed_pivots_ = 0, perturbed_positive_pivots_ = 0, null_pivots_ = 0;
   std::int64_t factor_nonzeros_ = 0, stored_nonzeros_ = 0;
   double factor_multiply_adds_ = 0.0, supernodal_multiply_adds_ = 0.0;

@@ -364,6 +364,43 @@ TEST(SupernodalLdl, PivotControlCountsNullPivotsOfASingularMatrix) {
   EXPECT_TRUE(ldl.pivots().allFinite());
 }
 
+TEST(SupernodalLdl, PivotControlMeasuresARowByItsRowAndItsColumn) {
+  // a pivot is tiny against its row's largest input entry, which lies left of the diagonal
+  // (in an earlier column of the lower triangle) in the first matrix and below it in the second
+  auto lower = [](double a00, double a10, double a11) {
+    const std::vector<Eigen::Triplet<double>> t{{0, 0, a00}, {1, 0, a10}, {1, 1, a11}};
+    Sparse m(2, 2);
+    m.setFromTriplets(t.begin(), t.end());
+    m.makeCompressed();
+    return m;
+  };
+  const std::vector<int> natural{0, 1};
+  {
+    // pivot 1: 0 - 1e3^2 / 1e20 = -1e-14 against its row's 1e3; nothing below it: null
+    const Sparse a = lower(1e20, 1e3, 0.0);
+    SupernodalLdl ldl;
+    ASSERT_TRUE(ldl.analyze(a, natural));
+    ASSERT_TRUE(ldl.set_pivot_control({1, 1}, 1e-14, 1e-10));
+    ASSERT_TRUE(ldl.factorize(a));
+    EXPECT_EQ(ldl.perturbed_pivots(), 1);
+    EXPECT_EQ(ldl.null_pivots(), 1);
+    EXPECT_DOUBLE_EQ(ldl.pivots()[1], 1e-10 * 1e3);
+  }
+  {
+    // pivot 0: 1e-20 against its column's 1 (below it, so not null)
+    const Sparse a = lower(1e-20, 1.0, -1.0);
+    SupernodalLdl ldl;
+    ASSERT_TRUE(ldl.analyze(a, natural));
+    ASSERT_TRUE(ldl.set_pivot_control({1, -1}, 1e-14, 1e-10));
+    ASSERT_TRUE(ldl.factorize(a));
+    EXPECT_EQ(ldl.perturbed_pivots(), 1);
+    EXPECT_EQ(ldl.perturbed_positive_pivots(), 1);
+    EXPECT_EQ(ldl.null_pivots(), 0);
+    EXPECT_DOUBLE_EQ(ldl.pivots()[0], 1e-10);
+    EXPECT_EQ(ldl.negative_pivots(), 1);
+  }
+}
+
 TEST(SupernodalLdl, PivotControlArguments) {
   std::mt19937 rng(13);
   const Sparse lower = lower_of(quasi_definite(10, 4, 0.3, 1e-8, rng));
