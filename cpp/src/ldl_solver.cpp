@@ -179,6 +179,17 @@ Ipopt::ESymSolverStatus LdlSolver::InitializeStructure(Ipopt::Index dim, Ipopt::
     for (int q = outer[c]; q < outer[c + 1]; ++q)
       if (inner[q] == c) diagonal_[c] = q;
   }
+  // Ipopt's entries distinct (its converter sums duplicates): factorize() then writes each
+  // entry once instead of clearing the matrix and adding
+  std::vector<char> hit(matrix_.nonZeros(), 0);
+  distinct_ = true;
+  for (int p : position_) {
+    distinct_ = distinct_ && !hit[p];
+    hit[p] = 1;
+  }
+  added_.clear();
+  for (int q = 0; q < matrix_.nonZeros(); ++q)
+    if (!hit[q]) added_.push_back(q);
   values_.assign(nonzeros, 0.0);
   factor_ok_ = false;
   expected_sign_.assign(dim, 1);
@@ -228,8 +239,13 @@ bool LdlSolver::IncreaseQuality() {
 Ipopt::ESymSolverStatus LdlSolver::factorize() {
   if (statistics_ != nullptr) ++statistics_->factorizations;
   double* a = matrix_.valuePtr();
-  std::fill(a, a + matrix_.nonZeros(), 0.0);
-  for (size_t k = 0; k < position_.size(); ++k) a[position_[k]] += values_[k];
+  if (distinct_) {
+    for (int q : added_) a[q] = 0.0;
+    for (size_t k = 0; k < position_.size(); ++k) a[position_[k]] = values_[k];
+  } else {
+    std::fill(a, a + matrix_.nonZeros(), 0.0);
+    for (size_t k = 0; k < position_.size(); ++k) a[position_[k]] += values_[k];
+  }
   for (int r = first_multiplier_row_; r < dim_; ++r) a[diagonal_[r]] -= kRegularization;
   if (!dump_prefix_.empty() && statistics_ != nullptr && !statistics_->kkt_dumped) {
     statistics_->kkt_dumped = true;  // once per solve: the statistics span its attempts

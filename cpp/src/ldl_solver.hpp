@@ -83,6 +83,10 @@ class LdlSolver final : public Ipopt::SparseSymLinearSolverInterface {
   std::vector<double> values_;       // Ipopt writes the matrix here (its CSR order)
   std::vector<int> position_;        // Ipopt's entry k -> entry of matrix_
   std::vector<int> diagonal_;        // row -> its diagonal entry in matrix_
+  // distinct_: no two of Ipopt's entries land on one entry of matrix_; added_: the entries
+  // (diagonals) none lands on
+  bool distinct_ = false;
+  std::vector<int> added_;
   Eigen::SparseMatrix<double> matrix_;  // lower triangle, column major, full diagonal
   // the supernodal factorisation, unless SolveOptions::ldl_factorization = "simplicial"
   bool use_simplicial_ = false;

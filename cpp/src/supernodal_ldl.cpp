@@ -398,23 +398,25 @@ bool SupernodalLdl::set_pivot_control(const std::vector<signed char>& expected_s
   return true;
 }
 
-bool SupernodalLdl::accept_pivot(int j, double pivot, const double* below, int count) {
+double SupernodalLdl::perturbed_pivot(int j, const double* below, int count) {
+  // rare: only now is the column's magnitude worth a pass
+  const double r = row_magnitude_[j];
+  double c = 0.0;
+  for (int i = 0; i < count; ++i) c = std::max(c, std::abs(below[i]));
+  ++perturbed_pivots_;
+  if (expected_sign_[j] > 0) ++perturbed_positive_pivots_;
+  if (c <= pivot_threshold_ * r) ++null_pivots_;
+  const double magnitude = std::max(r, c) > 0.0 ? pivot_delta_ * std::max(r, c) : pivot_delta_;
+  return expected_sign_[j] * magnitude;
+}
+
+// inline: it runs once per column, the rare replacement out of line
+inline bool SupernodalLdl::accept_pivot(int j, double pivot, const double* below, int count) {
   if (!std::isfinite(pivot)) return false;
   if (expected_sign_.empty()) {
     if (pivot == 0.0) return false;
-  } else {
-    const double r = row_magnitude_[j];
-    if (!(std::abs(pivot) > pivot_threshold_ * r)) {
-      // rare: only now is the column's magnitude worth a pass
-      double c = 0.0;
-      for (int i = 0; i < count; ++i) c = std::max(c, std::abs(below[i]));
-      ++perturbed_pivots_;
-      if (expected_sign_[j] > 0) ++perturbed_positive_pivots_;
-      if (c <= pivot_threshold_ * r) ++null_pivots_;
-      const double magnitude = std::max(r, c) > 0.0 ? pivot_delta_ * std::max(r, c)
-                                                    : pivot_delta_;
-      pivot = expected_sign_[j] * magnitude;
-    }
+  } else if (!(std::abs(pivot) > pivot_threshold_ * row_magnitude_[j])) {
+    pivot = perturbed_pivot(j, below, count);
   }
   d_[j] = pivot;
   if (pivot < 0.0) ++negative_pivots_;

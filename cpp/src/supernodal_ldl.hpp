@@ -98,6 +98,8 @@ class SupernodalLdl {
   // the pivot of column j (elimination order), `below` its entries under the diagonal (count
   // entries): false when it cannot be used, else the (possibly perturbed) pivot in d_[j]
   bool accept_pivot(int j, double pivot, const double* below, int count);
+  // the replacement of column j's pivot when it is too small (counted)
+  double perturbed_pivot(int j, const double* below, int count);
   void scatter_update(int s, int below);
 
   Relaxation relaxation_;
