@@ -6,7 +6,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import pandas as pd
-
 from morphdrone.aero import fit_database
 from morphdrone.aero.conventions import from_paper
 
