@@ -156,6 +156,8 @@ def test_refined_designs_join_the_population_and_reach_the_front(memetic_run):
     with ResultStore(out / "results.sqlite") as store:
         ohash = store.get_meta("codesign/options_hash")
         for r in refinements:
+            # named as the run names every design, in the store as in front/ and refinements/
+            assert yaml.safe_load(store.design_yaml(r["refined"]))["name"] == f"cd_{r['refined']}"
             for mission in MISSIONS:
                 from morphdrone.scenarios import load_scenario
 

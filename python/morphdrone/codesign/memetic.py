@@ -17,6 +17,7 @@ numbers.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
 from pathlib import Path
@@ -79,7 +80,10 @@ def refine_candidate(
         result = refine_design(design, flown, options, parameters, steps, original=original)
     except NoOptimumError as exc:
         return {"parent": parent, "error": str(exc), "wall_time": time.perf_counter() - t0}
-    refined = result.refined
+    # named as the run names every design (decode), so the store, front/ and this agree
+    refined = result.refined = dataclasses.replace(
+        result.refined, name=f"cd_{result.refined.design_id()}"
+    )
     out = Path(folder)
     result.write(out)
     (out / "refine.json").write_text(json.dumps(result.summary(), indent=2, default=str))
