@@ -49,7 +49,7 @@ import yaml
 from morphdrone.scenarios import Scenario, ScenarioError, load_scenario
 from morphdrone.solver import SolveOptions
 
-from .space import CodesignError, DesignSpace
+from .space import CodesignError, DesignSpace, choices
 
 EVALUATORS = ("solver", "surrogate")
 _KEYS = {
@@ -132,18 +132,8 @@ class RefineSettings:
                 "parameters)"
             )
         default = cls()
-        params = data.get("parameters", list(default.parameters))
-        if not isinstance(params, list) or not params:
-            raise CodesignError(
-                f"{where}.parameters must be a non-empty list of {', '.join(PARAMETERS)}"
-            )
-        for i, name in enumerate(params):
-            if name not in PARAMETERS:
-                raise CodesignError(
-                    f"{where}.parameters[{i}] = {name!r} is not one of {', '.join(PARAMETERS)}"
-                )
-        if len(set(params)) != len(params):
-            raise CodesignError(f"{where}.parameters lists a parameter twice: {params}")
+        params = choices(data.get("parameters", list(default.parameters)), list(PARAMETERS),
+                         f"{where}.parameters", "parameter")  # fmt: skip
         return cls(
             designs=_int(data.get("designs", default.designs), f"{where}.designs", 0),
             every=_int(data.get("every", default.every), f"{where}.every", 0),

@@ -181,19 +181,10 @@ class DesignSpace:
                 )
             wing[name] = vals
         _check_wing_models(wing["aspect_ratio"], f"{where}.aspect_ratio")
-        kinds = data.get("joint_kinds", list(JOINT_KIND_CHOICES))
-        if not isinstance(kinds, list) or not kinds:
-            raise CodesignError(
-                f"{where}.joint_kinds must be a non-empty list of {', '.join(JOINT_KIND_CHOICES)}"
-            )
-        for i, k in enumerate(kinds):
-            if k not in JOINT_KIND_CHOICES:
-                raise CodesignError(
-                    f"{where}.joint_kinds[{i}] = {k!r} is not one of "
-                    f"{', '.join(JOINT_KIND_CHOICES)}"
-                )
-        if len(set(kinds)) != len(kinds):
-            raise CodesignError(f"{where}.joint_kinds lists a kind twice: {kinds}")
+        kinds = choices(
+            data.get("joint_kinds", list(JOINT_KIND_CHOICES)), JOINT_KIND_CHOICES,
+            f"{where}.joint_kinds", "kind",
+        )  # fmt: skip
         slots = data.get("joint_slots", MAX_JOINT_SLOTS)
         if isinstance(slots, bool) or not isinstance(slots, int) or not 0 <= slots <= 3:
             raise CodesignError(f"{where}.joint_slots must be an integer 0..3, got {slots!r}")
@@ -419,6 +410,19 @@ class DesignSpace:
         out["controller_weight"] = d.controller_weight
         out["mass"] = round(d.mass_properties().mass, 6)
         return out
+
+
+def choices(value: Any, allowed: Sequence[str], where: str, what: str) -> list[str]:
+    """`value` as a non-empty list of distinct entries of `allowed`; CodesignError naming the
+    first entry that is not, with what is allowed."""
+    if not isinstance(value, list) or not value:
+        raise CodesignError(f"{where} must be a non-empty list of {', '.join(allowed)}")
+    for i, v in enumerate(value):
+        if v not in allowed:
+            raise CodesignError(f"{where}[{i}] = {v!r} is not one of {', '.join(allowed)}")
+    if len(set(value)) != len(value):
+        raise CodesignError(f"{where} lists a {what} twice: {value}")
+    return list(value)
 
 
 def _check_wing_models(aspect_ratios: Sequence[float], where: str) -> None:
